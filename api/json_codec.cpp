@@ -1,0 +1,146 @@
+#include "api/json_codec.hpp"
+
+#include <cmath>
+#include <set>
+
+namespace hexapod::api {
+namespace {
+
+using nlohmann::json;
+
+double Number(const json& j, const std::string& path) {
+  if (!j.is_number()) throw CodecError(path + ": expected a number, got " + j.dump());
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) throw CodecError(path + ": must be finite");
+  return v;
+}
+
+void RejectUnknownKeys(const json& j, const std::set<std::string>& known, const std::string& path) {
+  for (const auto& [key, _] : j.items()) {
+    if (!known.contains(key)) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw CodecError(path + ": unknown key '" + key + "' (expected one of: " + list + ")");
+    }
+  }
+}
+
+GaitPoint PointFromJson(const json& j, const std::string& path) {
+  if (j.is_array()) {
+    if (j.size() != 3) throw CodecError(path + ": expected [hip1_deg, hip2_deg, knee_deg]");
+    return {Number(j[0], path + "[0]"), Number(j[1], path + "[1]"), Number(j[2], path + "[2]")};
+  }
+  if (!j.is_object()) throw CodecError(path + ": expected an object or a 3-number array");
+  RejectUnknownKeys(j, {"hip1_deg", "hip2_deg", "knee_deg"}, path);
+  for (const char* k : {"hip1_deg", "hip2_deg", "knee_deg"}) {
+    if (!j.contains(k)) throw CodecError(path + ": missing '" + k + "'");
+  }
+  return {Number(j["hip1_deg"], path + ".hip1_deg"), Number(j["hip2_deg"], path + ".hip2_deg"),
+          Number(j["knee_deg"], path + ".knee_deg")};
+}
+
+json Optional(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+}  // namespace
+
+json ToJson(const GaitPoint& p) {
+  return {{"hip1_deg", p.hip1_deg}, {"hip2_deg", p.hip2_deg}, {"knee_deg", p.knee_deg}};
+}
+
+json ToJson(const GaitParams& p) {
+  return {{"stance_start", ToJson(p.stance_start)},
+          {"stance_end", ToJson(p.stance_end)},
+          {"swing_mid", ToJson(p.swing_mid)},
+          {"stance_mid_hip1_deg", p.stance_mid_hip1_deg},
+          {"tolerance_deg", p.tolerance_deg},
+          {"first_swing", p.first_swing == TripodGroup::kA ? "A" : "B"}};
+}
+
+json ToJson(const PhysicsConfig& p) {
+  return {{"dt_s", p.dt_s},
+          {"solver", SolverName(p.solver)},
+          {"quick_iterations", p.quick_iterations},
+          {"gravity_z", p.gravity_z},
+          {"world_erp", p.world_erp},
+          {"world_cfm", p.world_cfm},
+          {"contact",
+           {{"mu", p.contact.mu},
+            {"soft_erp", p.contact.soft_erp},
+            {"soft_cfm", p.contact.soft_cfm},
+            {"bounce", p.contact.bounce},
+            {"bounce_vel", p.contact.bounce_vel},
+            {"max_contacts", p.contact.max_contacts}}},
+          {"contact_threshold_n", p.contact_threshold_n},
+          {"seed", p.seed}};
+}
+
+json ToJson(const GaitMetrics& m) {
+  return {{"duration_s", m.duration_s},
+          {"steady_start_s", m.steady_start_s},
+          {"distance_m", m.distance_m},
+          {"steady_distance_m", m.steady_distance_m},
+          {"speed_m_per_min", m.speed_m_per_min},
+          {"lateral_drift_m_per_m", m.lateral_drift_m_per_m},
+          {"heading_change_deg", m.heading_change_deg},
+          {"cycle_period_s", m.cycle_period_s},
+          {"cycle_period_cv", m.cycle_period_cv},
+          {"cycles", m.cycles},
+          {"touchdown_spread_s", m.touchdown_spread_s},
+          {"time_to_stable_s", Optional(m.time_to_stable_s)},
+          {"min_body_height_m", m.min_body_height_m},
+          {"mean_body_height_m", m.mean_body_height_m},
+          {"body_height_std_m", m.body_height_std_m},
+          {"max_roll_deg", m.max_roll_deg},
+          {"max_pitch_deg", m.max_pitch_deg},
+          {"max_tilt_deg", m.max_tilt_deg},
+          {"fell", m.fell},
+          {"fall_time_s", Optional(m.fall_time_s)},
+          {"mean_abs_torque_nm", m.mean_abs_torque_nm},
+          {"energy_j", m.energy_j},
+          {"energy_j_per_m", m.energy_j_per_m},
+          {"stance_load_n", m.stance_load_n}};
+}
+
+GaitParams GaitParamsFromJson(const json& j, const GaitParams& base) {
+  if (!j.is_object()) throw CodecError("gait: expected a JSON object");
+  RejectUnknownKeys(j,
+                    {"stance_start", "stance_end", "swing_mid", "stance_mid_hip1_deg",
+                     "tolerance_deg", "first_swing"},
+                    "gait");
+  GaitParams p = base;
+  if (j.contains("stance_start"))
+    p.stance_start = PointFromJson(j["stance_start"], "gait.stance_start");
+  if (j.contains("stance_end")) p.stance_end = PointFromJson(j["stance_end"], "gait.stance_end");
+  if (j.contains("swing_mid")) p.swing_mid = PointFromJson(j["swing_mid"], "gait.swing_mid");
+  if (j.contains("stance_mid_hip1_deg")) {
+    p.stance_mid_hip1_deg = Number(j["stance_mid_hip1_deg"], "gait.stance_mid_hip1_deg");
+  }
+  if (j.contains("tolerance_deg"))
+    p.tolerance_deg = Number(j["tolerance_deg"], "gait.tolerance_deg");
+  if (j.contains("first_swing")) {
+    const json& g = j["first_swing"];
+    if (g == "A") {
+      p.first_swing = TripodGroup::kA;
+    } else if (g == "B") {
+      p.first_swing = TripodGroup::kB;
+    } else {
+      throw CodecError("gait.first_swing: expected \"A\" or \"B\", got " + g.dump());
+    }
+  }
+  try {
+    p.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw CodecError(e.what());
+  }
+  return p;
+}
+
+json ParseJson(std::string_view text, const std::string& what) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw CodecError(what + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+}  // namespace hexapod::api

@@ -1,0 +1,107 @@
+// `hexapod bench`: microseconds per step of the physics alone and of the whole pipeline.
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "server/cli/command.hpp"
+#include "server/cli/progress.hpp"
+#include "server/version.hpp"
+#include "sim/engine/recorder.hpp"
+
+namespace hexapod::cli {
+namespace {
+
+struct BenchOptions {
+  double seconds = 20.0;
+  std::vector<std::string> solvers = {"step", "quick"};
+  bool json = false;
+};
+
+struct SolverFigures {
+  double physics_us = 0.0;
+  double full_us = 0.0;
+  double realtime_factor = 0.0;
+  std::int64_t steps = 0;
+};
+
+// Walks for `seconds` with everything a CLI run does: controllers, gait, sensors, metrics and
+// the CSV recorder writing every step to /dev/null.
+SolverFigures MeasureSolver(Solver solver, double seconds) {
+  Scenario scenario;
+  scenario.physics.solver = solver;
+  Simulation sim(scenario);
+  std::ofstream sink("/dev/null");
+  CsvRecorder recorder(sink, 1);
+  MetricsAccumulator metrics;
+  const auto steps = static_cast<std::int64_t>(seconds / scenario.physics.dt_s);
+  metrics.Reserve(static_cast<std::size_t>(steps));
+  ProgressBar progress(std::string("bench ") + std::string(SolverName(solver)), seconds, "s");
+  const auto t0 = std::chrono::steady_clock::now();
+  while (sim.steps() < steps && sim.Step()) {
+    recorder.Record(sim);
+    metrics.Add(sim.Sample());
+    progress.Update(sim.time_s());
+  }
+  const GaitMetrics m = metrics.Compute();  // part of a run's cost, once at the end
+  recorder.Flush();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress.Finish();
+  (void)m;
+  SolverFigures f;
+  f.steps = sim.steps();
+  f.physics_us = 1e6 * sim.physics_wall_s() / static_cast<double>(f.steps);
+  f.full_us = 1e6 * wall / static_cast<double>(f.steps);
+  f.realtime_factor = scenario.physics.dt_s * 1e6 / f.full_us;
+  return f;
+}
+
+int RunBench(const BenchOptions& o) {
+  nlohmann::json doc;
+  doc["version"] = kVersion;
+  doc["git"] = kGitHash;
+  doc["seconds"] = o.seconds;
+  doc["hardware_threads"] = std::thread::hardware_concurrency();
+  for (const auto& name : o.solvers) {
+    const SolverFigures f =
+        MeasureSolver(name == "quick" ? Solver::kQuick : Solver::kStep, o.seconds);
+    doc["solvers"][name] = {{"physics_us", f.physics_us},
+                            {"full_us", f.full_us},
+                            {"pipeline_overhead_pct", 100.0 * (f.full_us / f.physics_us - 1.0)},
+                            {"realtime_factor", f.realtime_factor},
+                            {"steps", f.steps}};
+  }
+  if (o.json) {
+    std::cout << doc.dump(2) << '\n';
+    return kExitOk;
+  }
+  std::printf("%-8s %12s %12s %10s %10s\n", "solver", "physics_us", "full_us", "overhead",
+              "x realtime");
+  for (const auto& [name, f] : doc["solvers"].items()) {
+    std::printf("%-8s %12.2f %12.2f %9.1f%% %10.1f\n", name.c_str(), f["physics_us"].get<double>(),
+                f["full_us"].get<double>(), f["pipeline_overhead_pct"].get<double>(),
+                f["realtime_factor"].get<double>());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command AddBenchCommand(CLI::App& root) {
+  auto o = std::make_shared<BenchOptions>();
+  CLI::App* app = root.add_subcommand("bench", "Measure simulation cost per step");
+  app->add_option("--seconds", o->seconds, "Simulated seconds per solver")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 600.0));
+  app->add_option("--solver", o->solvers, "Solvers to measure")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"step", "quick"}));
+  app->add_flag("--json", o->json, "Print the figures as JSON");
+  return {app, [o] { return RunBench(*o); }};
+}
+
+}  // namespace hexapod::cli

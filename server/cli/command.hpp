@@ -1,0 +1,23 @@
+#pragma once
+// A CLI subcommand: its CLI11 parser and what runs when it was chosen.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace hexapod::cli {
+
+/// Exit codes shared by every subcommand.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;   ///< an unexpected error
+inline constexpr int kExitBadInput = 2;  ///< the user's input was rejected; nothing was written
+inline constexpr int kExitDiverged = 3;  ///< the simulation blew up; partial outputs kept
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+Command AddSimulateCommand(CLI::App& root);
+Command AddBenchCommand(CLI::App& root);
+
+}  // namespace hexapod::cli

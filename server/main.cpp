@@ -1,0 +1,38 @@
+// hexapod: the single executable. Thin: build the subcommands, parse, run the chosen one.
+
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "server/cli/command.hpp"
+#include "server/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace hexapod::cli;
+  CLI::App app{"Hexapod Lab: a force-controlled hexapod in simulation", "hexapod"};
+  app.set_version_flag(
+      "--version", std::string("hexapod ") + hexapod::kVersion + " (" + hexapod::kGitHash + ")");
+  app.require_subcommand(1);
+  const Command commands[] = {AddSimulateCommand(app), AddBenchCommand(app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints the message naming the bad option
+    return kExitBadInput;
+  }
+  try {
+    for (const auto& c : commands) {
+      if (c.app->parsed()) return c.run();
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hexapod: %s\n", e.what());
+    return kExitFailure;
+  }
+  return kExitFailure;
+}

@@ -1,0 +1,22 @@
+# sim/: pure, deterministic simulation; no sockets, no JSON. Dependencies point down only.
+
+add_library(hexapod_model model/robot_spec.cpp)
+target_link_libraries(hexapod_model PUBLIC Eigen3::Eigen)
+hexapod_target_defaults(hexapod_model)
+
+# The only module that includes <ode/ode.h>; its headers do not expose ODE types.
+add_library(hexapod_physics physics/hexapod_world.cpp)
+target_link_libraries(hexapod_physics PUBLIC hexapod_model PRIVATE PkgConfig::ODE)
+hexapod_target_defaults(hexapod_physics)
+
+add_library(hexapod_control control/pid.cpp control/controller_set.cpp)
+target_link_libraries(hexapod_control PUBLIC hexapod_model)
+hexapod_target_defaults(hexapod_control)
+
+add_library(hexapod_gait gait/tripod_gait.cpp)
+target_link_libraries(hexapod_gait PUBLIC hexapod_model hexapod_physics)
+hexapod_target_defaults(hexapod_gait)
+
+add_library(hexapod_engine engine/simulation.cpp engine/recorder.cpp engine/metrics.cpp)
+target_link_libraries(hexapod_engine PUBLIC hexapod_physics hexapod_control hexapod_gait)
+hexapod_target_defaults(hexapod_engine)

@@ -1,0 +1,137 @@
+#!/usr/bin/env bash
+# The hexapod CLI as a user runs it: help and version, a short walk with its CSV and metrics,
+# reproducibility, and bad input (exit 2, a message naming the problem, no output file).
+# Usage: HEXAPOD=path/to/hexapod bash tests/cli/cli_contract_test.sh
+set -euo pipefail
+
+: "${HEXAPOD:?set HEXAPOD to the hexapod binary}"
+HEXAPOD=$(realpath "$HEXAPOD")
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cd "$tmp"
+
+passed=0
+fail() {
+  echo "FAIL: $*" >&2
+  if [[ -s err.txt ]]; then sed 's/^/  stderr: /' err.txt >&2; fi
+  echo "$passed passed, 1 failed"
+  exit 1
+}
+# check NAME COMMAND...: COMMAND must succeed.
+check() {
+  local name=$1
+  shift
+  if "$@"; then passed=$((passed + 1)); else fail "$name"; fi
+}
+# run ARGS...: runs hexapod with stdout in out.txt, stderr in err.txt and the exit code in $rc.
+run() {
+  rc=0
+  "$HEXAPOD" "$@" >out.txt 2>err.txt || rc=$?
+}
+rows() { echo $(($(wc -l <"$1") - 1)); }
+
+# --- help and version -----------------------------------------------------------------------------
+run --help
+check "--help exits 0" test "$rc" -eq 0
+check "--help lists simulate" grep -q '^ *simulate ' out.txt
+check "--help lists bench" grep -q '^ *bench ' out.txt
+run --version
+check "--version exits 0" test "$rc" -eq 0
+check "--version prints a version" grep -Eq '[0-9]+\.[0-9]+\.[0-9]+' out.txt
+
+# --- a short walk ---------------------------------------------------------------------------------
+cols=(t_s body_x_m body_y_m body_z_m body_roll_deg body_pitch_deg body_yaw_deg com_x_m com_y_m
+      com_z_m)
+for i in 0 1 2 3 4 5; do
+  for j in hip1 hip2 knee; do
+    cols+=("leg${i}_${j}_angle_deg" "leg${i}_${j}_target_deg" "leg${i}_${j}_torque_nm")
+  done
+done
+for i in 0 1 2 3 4 5; do
+  cols+=("leg${i}_fx_n" "leg${i}_fy_n" "leg${i}_fz_n" "leg${i}_contact" "leg${i}_phase")
+done
+expected_header=$(IFS=,; echo "${cols[*]}")
+
+run simulate --seconds 2 --csv a.csv --metrics a.json
+check "simulate --seconds 2 exits 0" test "$rc" -eq 0
+check "simulate prints the metrics table" grep -q 'Gait metrics' out.txt
+check "metrics table has speed" grep -Eq '^ *speed +-?[0-9]' out.txt
+check "simulate writes the CSV" test -f a.csv
+check "simulate writes the metrics JSON" test -f a.json
+check "no .partial files after a completed run" test ! -e a.csv.partial -a ! -e a.json.partial
+check "CSV header is the documented columns" test "$(head -n 1 a.csv)" = "$expected_header"
+check "CSV has 401 data rows" test "$(rows a.csv)" -eq 401
+check "every CSV row has ${#cols[@]} fields" \
+  awk -F, -v n="${#cols[@]}" 'NF != n { exit 1 }' a.csv
+# shellcheck disable=SC2016  # awk's own $1
+check "CSV starts at t = 0 and ends at t = 2" \
+  awk -F, 'NR == 2 && $1 != 0 { exit 1 } END { if ($1 < 1.999 || $1 > 2.001) exit 1 }' a.csv
+phase_cols=$(head -n 1 a.csv | tr , '\n' | grep -n '_phase$' | cut -d: -f1 | paste -sd,)
+cut -d, -f"$phase_cols" a.csv | tail -n +2 | tr , '\n' | sort -u >phases.txt
+check "phase values are only stance/swing" test "$(paste -sd, phases.txt)" = "stance,swing"
+check "metrics JSON has the required keys" python3 -c '
+import json, math, sys
+m = json.load(open(sys.argv[1]))
+keys = """duration_s distance_m speed_m_per_min lateral_drift_m_per_m heading_change_deg
+  cycle_period_s cycle_period_cv touchdown_spread_s time_to_stable_s min_body_height_m
+  mean_body_height_m body_height_std_m max_tilt_deg fell mean_abs_torque_nm energy_j_per_m
+  stance_load_n""".split()
+missing = [k for k in keys if k not in m]
+if missing: sys.exit("missing keys: %s" % missing)
+if not (isinstance(m["stance_load_n"], list) and len(m["stance_load_n"]) == 6):
+  sys.exit("stance_load_n is not an array of 6")
+if not isinstance(m["fell"], bool): sys.exit("fell is not a boolean")
+if abs(m["duration_s"] - 2.0) > 1e-6: sys.exit("duration_s is %r" % m["duration_s"])
+' a.json
+
+run simulate --seconds 2 --csv b.csv
+check "second identical run exits 0" test "$rc" -eq 0
+check "second identical run gives a byte-identical CSV" cmp -s a.csv b.csv
+
+run simulate --seconds 2 --every 10 --csv every.csv
+check "--every 10 exits 0" test "$rc" -eq 0
+check "--every 10 gives 41 rows" test "$(rows every.csv)" -eq 41
+
+run simulate --seconds 2 --solver quick --csv quick.csv --metrics quick.json
+check "--solver quick exits 0" test "$rc" -eq 0
+check "--solver quick writes its outputs" test -f quick.csv -a -f quick.json
+
+run simulate --preset study --seconds 3 --metrics study.json
+check "--preset study exits 0 or 3" test "$rc" -eq 0 -o "$rc" -eq 3
+if [[ $rc -eq 0 ]]; then
+  check "--preset study writes the metrics JSON" test -f study.json
+else
+  check "--preset study says it diverged" grep -q 'diverged' err.txt
+fi
+
+run simulate --start lying --no-walk --seconds 2
+check "--start lying --no-walk exits 0" test "$rc" -eq 0
+
+# --- bad input: exit 2, a message naming the problem, no output -----------------------------------
+echo 'this is not json' >not_json.json
+echo '{"stance_strat": [20, 20, 20]}' >unknown_key.json
+echo '{"stance_start": {"hip1_deg": "twenty", "hip2_deg": 20, "knee_deg": 20}}' >not_number.json
+# bad NAME PATTERN ARGS...: `simulate ARGS` must exit 2, print PATTERN on stderr and write nothing.
+bad() {
+  local name=$1 pattern=$2
+  shift 2
+  rm -f out.csv out.csv.partial out.json out.json.partial
+  run simulate --csv out.csv --metrics out.json "$@"
+  check "$name: exits 2" test "$rc" -eq 2
+  check "$name: stderr names the problem ($pattern)" grep -Eq -- "$pattern" err.txt
+  check "$name: writes no output file" \
+    test ! -e out.csv -a ! -e out.csv.partial -a ! -e out.json -a ! -e out.json.partial
+}
+bad "unknown joint" 'leg9\.hip1' --seconds 1 --joint leg9.hip1=pid:1,2,3
+bad "bad gains" "'x'" --seconds 1 --joint leg1.hip1=pid:1,x,3
+bad "unknown controller kind" 'magic' --seconds 1 --joint all=magic:1
+bad "negative seconds" 'seconds' --seconds -1
+bad "unknown preset" 'nope' --seconds 1 --preset nope
+bad "unknown solver" 'solver' --seconds 1 --solver nope
+bad "gait file that is not JSON" 'not_json\.json.*JSON' --seconds 1 --gait not_json.json
+bad "gait file with an unknown key" 'stance_strat' --seconds 1 --gait unknown_key.json
+bad "gait file with a non-numeric angle" 'stance_start\.hip1_deg' \
+  --seconds 1 --gait not_number.json
+bad "gait file that does not exist" 'missing\.json' --seconds 1 --gait missing.json
+
+echo "$passed passed, 0 failed"
