@@ -1,9 +1,15 @@
-configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/server/version.hpp @ONLY)
+set(version_header ${CMAKE_CURRENT_BINARY_DIR}/generated/server/version.hpp)
+add_custom_target(hexapod_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${version_header} -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+  BYPRODUCTS ${version_header}
+  COMMENT "Stamping the build with the git commit")
 
 add_library(hexapod_cli cli/progress.cpp cli/simulate_command.cpp cli/bench_command.cpp
                         cli/joint_specs.cpp)
 target_link_libraries(hexapod_cli PUBLIC hexapod_api CLI11::CLI11 Threads::Threads)
 target_include_directories(hexapod_cli PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(hexapod_cli hexapod_version)
 hexapod_target_defaults(hexapod_cli)
 
 add_executable(hexapod main.cpp)

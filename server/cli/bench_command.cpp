@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "server/cli/command.hpp"
@@ -27,6 +28,7 @@ struct SolverFigures {
   double full_us = 0.0;
   double realtime_factor = 0.0;
   std::int64_t steps = 0;
+  std::optional<Divergence> divergence;  // figures then cover only the steps before it
 };
 
 // Walks for `seconds` with everything a CLI run does: controllers, gait, sensors, metrics and
@@ -54,6 +56,7 @@ SolverFigures MeasureSolver(Solver solver, double seconds) {
   (void)m;
   SolverFigures f;
   f.steps = sim.steps();
+  f.divergence = sim.divergence();
   f.physics_us = 1e6 * sim.physics_wall_s() / static_cast<double>(f.steps);
   f.full_us = 1e6 * wall / static_cast<double>(f.steps);
   f.realtime_factor = scenario.physics.dt_s * 1e6 / f.full_us;
@@ -74,6 +77,11 @@ int RunBench(const BenchOptions& o) {
                             {"pipeline_overhead_pct", 100.0 * (f.full_us / f.physics_us - 1.0)},
                             {"realtime_factor", f.realtime_factor},
                             {"steps", f.steps}};
+    if (f.divergence) {
+      doc["solvers"][name]["diverged_at_s"] = f.divergence->t_s;
+      std::fprintf(stderr, "hexapod bench: the %s walk diverged at %.3f s (%s)\n", name.c_str(),
+                   f.divergence->t_s, f.divergence->reason.c_str());
+    }
   }
   if (o.json) {
     std::cout << doc.dump(2) << '\n';

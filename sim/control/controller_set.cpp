@@ -8,14 +8,12 @@
 namespace hexapod {
 namespace {
 
-struct GainTriple {
-  double kp, ki, kd;
-};
-// The default preset, per joint kind (N·m/rad, N·m/(rad·s), N·m·s/rad); docs/experiments.md
-// records the stand tests and walks that chose them.
-constexpr GainTriple kDefaultHip1{30.0, 40.0, 0.5};
-constexpr GainTriple kDefaultHip2{60.0, 80.0, 0.5};
-constexpr GainTriple kDefaultKnee{60.0, 80.0, 0.5};
+// The default preset, per joint kind: kp (N·m/rad), ki (N·m/(rad·s)), kd (N·m·s/rad), torque
+// limit (N·m), integral limit (rad·s). Found by docs/experiments/tune_default_gains.py and kept at
+// the 4 significant digits it evaluated; docs/experiments.md tells how and what they do.
+const PidGains kDefaultHip1{14.0, 98.3, 0.6338, 23.55, 0.03968};
+const PidGains kDefaultHip2{108.1, 20.16, 0.1234, 76.33, 0.1476};
+const PidGains kDefaultKnee{41.93, 55.93, 0.183, 9.594, 0.01497};
 
 }  // namespace
 
@@ -140,19 +138,8 @@ std::array<PidGains, kJointCount> PresetGains(std::string_view name) {
   }
   if (name == "default") {
     // Chosen by the stand test and the gain sweep; see docs/experiments.md.
-    for (int j = 0; j < kJointCount; ++j) {
-      switch (KindOf(j)) {
-        case JointKind::kHip1:
-          gains[j] = {kDefaultHip1.kp, kDefaultHip1.ki, kDefaultHip1.kd, {}, {}};
-          break;
-        case JointKind::kHip2:
-          gains[j] = {kDefaultHip2.kp, kDefaultHip2.ki, kDefaultHip2.kd, {}, {}};
-          break;
-        case JointKind::kKnee:
-          gains[j] = {kDefaultKnee.kp, kDefaultKnee.ki, kDefaultKnee.kd, {}, {}};
-          break;
-      }
-    }
+    const std::array<PidGains, kJointsPerLeg> per_kind = {kDefaultHip1, kDefaultHip2, kDefaultKnee};
+    for (int j = 0; j < kJointCount; ++j) gains[j] = per_kind[static_cast<int>(KindOf(j))];
     return gains;
   }
   throw std::invalid_argument("unknown preset '" + std::string(name) + "' (known: default, study)");

@@ -14,8 +14,8 @@ constexpr double kStableBand = 0.10;
 // A stable stretch must hold at least two cycles of every leg: fewer cannot tell a stable gait
 // from noise, and the steady part would be a sliver at the end of the run.
 constexpr std::size_t kMinSteadyPeriods = 2 * kLegCount;
-// Below this the robot has not walked: per-metre ratios would blow up.
-constexpr double kMinDistanceM = 1e-6;
+// Below this (1 cm) the robot has not walked: per-metre ratios would only show noise.
+constexpr double kMinDistanceM = 0.01;
 
 struct Period {
   double start_s = 0.0;  // touchdown that opens the cycle

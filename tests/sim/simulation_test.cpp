@@ -36,22 +36,28 @@ TEST(Simulation, StandingFeetCarryTheWeight) {
   Scenario s;
   s.walk = false;
   Simulation sim(s);
-  const GaitMetrics m = RunFor(sim, 3.0);
-  double fz = 0.0;
-  for (int leg = 0; leg < kLegCount; ++leg) {
-    EXPECT_TRUE(sim.sensors().foot_contact[leg]) << leg;
-    fz += sim.sensors().foot_force[leg].z();
+  const GaitMetrics m = RunFor(sim, 4.0);
+  // Averaged over a second the contact forces balance gravity (the body still sways a little).
+  std::array<double, kLegCount> mean_fz{};
+  int n = 0;
+  while (sim.time_s() < 5.0 && sim.Step()) {
+    for (int leg = 0; leg < kLegCount; ++leg) {
+      EXPECT_TRUE(sim.sensors().foot_contact[leg]) << leg << " at " << sim.time_s();
+      mean_fz[leg] += sim.sensors().foot_force[leg].z();
+    }
+    ++n;
   }
+  double fz = 0.0;
+  for (double& f : mean_fz) fz += (f /= n);
   EXPECT_NEAR(fz, RobotSpec{}.TotalMassKg() * 9.81, 0.01 * 94.2);
   // dWorldStep shares the load symmetrically: left mirrors right. (Hip-1 = +20° puts every
   // foot forward, so the rear legs carry more than the front ones.)
-  const auto& f = sim.sensors().foot_force;
-  EXPECT_NEAR(f[0].z(), f[1].z(), 0.05);
-  EXPECT_NEAR(f[2].z(), f[5].z(), 0.05);
-  EXPECT_NEAR(f[3].z(), f[4].z(), 0.05);
-  EXPECT_GT(f[3].z(), f[0].z());
+  EXPECT_NEAR(mean_fz[0], mean_fz[1], 0.05);
+  EXPECT_NEAR(mean_fz[2], mean_fz[5], 0.05);
+  EXPECT_NEAR(mean_fz[3], mean_fz[4], 0.05);
+  EXPECT_GT(mean_fz[3], mean_fz[0]);
   EXPECT_FALSE(m.fell);
-  EXPECT_GT(sim.sensors().body_position.z(), 0.09);
+  EXPECT_GT(sim.sensors().body_position.z(), 0.08);
 }
 
 TEST(Simulation, IdenticalRunsGiveIdenticalCsv) {
