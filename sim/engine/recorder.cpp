@@ -1,6 +1,8 @@
 #include "sim/engine/recorder.hpp"
 
 #include <charconv>
+#include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace hexapod {
@@ -28,7 +30,7 @@ std::vector<std::string> RecorderColumns() {
 
 CsvRecorder::CsvRecorder(std::ostream& out, int every) : out_(out), every_(every) {
   if (every < 1) throw std::invalid_argument("recorder: every must be >= 1");
-  buffer_.reserve(kFlushBytes + 8192);
+  buffer_.reserve(kFlushBytes + kMaxRowBytes);
   const auto cols = RecorderColumns();
   for (std::size_t i = 0; i < cols.size(); ++i) {
     if (i) buffer_ += ',';
@@ -39,39 +41,76 @@ CsvRecorder::CsvRecorder(std::ostream& out, int every) : out_(out), every_(every
 
 CsvRecorder::~CsvRecorder() { Flush(); }
 
-void CsvRecorder::Number(double v) {
-  char tmp[32];
-  const auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
-  buffer_.append(tmp, r.ptr);
-  buffer_ += ',';
+namespace {
+
+// Appends v and a comma at p: fixed point with 6 decimals (µm, µdeg, µN·m), trailing zeros
+// dropped. About ten times cheaper than shortest round-trip text, which keeps recording within
+// the step budget; the same double always gives the same text.
+char* AppendNumber(char* p, double v) {
+  if (!std::isfinite(v) || std::abs(v) >= 1e12) {
+    p = std::to_chars(p, p + 32, v).ptr;
+    *p++ = ',';
+    return p;
+  }
+  const long long scaled = std::llround(v * 1e6);
+  unsigned long long mag = scaled < 0 ? -static_cast<unsigned long long>(scaled) : scaled;
+  // Digits come least significant first: build them backwards in a small scratch.
+  char digits[24];
+  char* d = digits + sizeof digits;
+  bool any_frac = false;
+  for (int i = 0; i < 6; ++i, mag /= 10) {
+    const char digit = static_cast<char>('0' + mag % 10);
+    if (digit != '0' || any_frac) {
+      *--d = digit;
+      any_frac = true;
+    }
+  }
+  if (any_frac) *--d = '.';
+  do {
+    *--d = static_cast<char>('0' + mag % 10);
+    mag /= 10;
+  } while (mag != 0);
+  if (scaled < 0) *--d = '-';
+  const std::size_t n = static_cast<std::size_t>(digits + sizeof digits - d);
+  std::memcpy(p, d, n);
+  p += n;
+  *p++ = ',';
+  return p;
 }
 
-void CsvRecorder::Text(std::string_view s) {
-  buffer_ += s;
-  buffer_ += ',';
+char* AppendText(char* p, std::string_view s) {
+  std::memcpy(p, s.data(), s.size());
+  p += s.size();
+  *p++ = ',';
+  return p;
 }
+
+}  // namespace
 
 void CsvRecorder::Record(const Simulation& sim) {
   if (sim.steps() % every_ != 0) return;
   const SensorFrame& s = sim.sensors();
   const Attitude a = AttitudeOf(s.body_orientation);
-  Number(sim.time_s());
-  for (int i = 0; i < 3; ++i) Number(s.body_position[i]);
-  Number(RadToDeg(a.roll));
-  Number(RadToDeg(a.pitch));
-  Number(RadToDeg(a.yaw));
-  for (int i = 0; i < 3; ++i) Number(s.center_of_mass[i]);
+  // A row is at most ~130 fields of < 33 characters: format into the fixed row, then append.
+  char* p = row_.data();
+  p = AppendNumber(p, sim.time_s());
+  for (int i = 0; i < 3; ++i) p = AppendNumber(p, s.body_position[i]);
+  p = AppendNumber(p, RadToDeg(a.roll));
+  p = AppendNumber(p, RadToDeg(a.pitch));
+  p = AppendNumber(p, RadToDeg(a.yaw));
+  for (int i = 0; i < 3; ++i) p = AppendNumber(p, s.center_of_mass[i]);
   for (int j = 0; j < kJointCount; ++j) {
-    Number(RadToDeg(s.angle[j]));
-    Number(RadToDeg(sim.targets()[j]));
-    Number(s.applied_torque[j]);
+    p = AppendNumber(p, RadToDeg(s.angle[j]));
+    p = AppendNumber(p, RadToDeg(sim.targets()[j]));
+    p = AppendNumber(p, s.applied_torque[j]);
   }
   for (int leg = 0; leg < kLegCount; ++leg) {
-    for (int i = 0; i < 3; ++i) Number(s.foot_force[leg][i]);
-    Text(s.foot_contact[leg] ? "1" : "0");
-    Text(LegPhaseName(sim.phase(leg)));
+    for (int i = 0; i < 3; ++i) p = AppendNumber(p, s.foot_force[leg][i]);
+    p = AppendText(p, s.foot_contact[leg] ? "1" : "0");
+    p = AppendText(p, LegPhaseName(sim.phase(leg)));
   }
-  buffer_.back() = '\n';
+  p[-1] = '\n';
+  buffer_.append(row_.data(), p);
   ++rows_;
   if (buffer_.size() >= kFlushBytes) {
     out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));

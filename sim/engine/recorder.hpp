@@ -1,6 +1,7 @@
 #pragma once
 // Per-step CSV recording of a run (the `hexapod simulate --csv` columns, docs/data.md).
 
+#include <array>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -12,8 +13,8 @@ namespace hexapod {
 /// Column names, in order.
 std::vector<std::string> RecorderColumns();
 
-/// Writes one CSV row per recorded step. Numbers use the shortest text that reads back to the
-/// same double, so identical runs give byte-identical files. Rows are formatted into a reused
+/// Writes one CSV row per recorded step. Numbers are fixed point with 6 decimals (trailing zeros
+/// dropped), so identical runs give byte-identical files. Rows are formatted into a reused
 /// buffer and written in blocks: recording adds no allocation per step.
 class CsvRecorder {
  public:
@@ -30,13 +31,12 @@ class CsvRecorder {
   std::int64_t rows() const { return rows_; }
 
  private:
-  void Number(double v);
-  void Text(std::string_view s);
-
   std::ostream& out_;
   int every_;
   std::int64_t rows_ = 0;
   std::string buffer_;
+  static constexpr std::size_t kMaxRowBytes = 8192;  // 130 fields × at most 33 characters
+  std::array<char, kMaxRowBytes> row_;
 };
 
 }  // namespace hexapod
