@@ -8,6 +8,7 @@ add_executable(hexapod_tests
   sim/gait_test.cpp
   sim/simulation_test.cpp
   sim/metrics_test.cpp
+  sim/recorder_test.cpp
   api/json_codec_test.cpp
   cli/joint_specs_test.cpp
   layering_test.cpp

@@ -3,12 +3,13 @@
 
 Every candidate gives one gain set per joint kind (hip1, hip2, knee), each
 `kp, ki, kd, torque_limit, integral_limit`, applied to all six legs through `hexapod simulate
---joint`. A candidate is scored by its *worst* 40 s walk among the gains scaled by 0.95, 1.0 and
-1.05 (so the winner is not a knife-edge), on the issue's acceptance figures: speed (whole run and
+--joint`. A candidate is scored on one 40 s walk (or, with --robust, by its *worst* walk among the gains
+scaled by 0.95, 1.0 and 1.05), on the issue's acceptance figures: speed (whole run and
 steady part, capped at 12 m/min), minus penalties for a fall, cycle CV above 8 %, drift above
 0.08 m/m, heading change above 8°, and a gait that never settles or settles after 12 s.
 
-Usage: tune_default_gains.py HEXAPOD START_JSON [--generations 80] [--seed 4] [--out log.jsonl]
+Usage: tune_default_gains.py HEXAPOD START_JSON [--generations 80] [--seed 3] [--sigma 0.3]
+                             [--robust] [--out log.jsonl]
 Reproducible: same seed, same start, same build → the same search (dWorldStep is deterministic).
 """
 import argparse
@@ -65,34 +66,41 @@ def main():
     p.add_argument("hexapod")
     p.add_argument("start", help="JSON: [[hip1 5 values], [hip2 ...], [knee ...]]")
     p.add_argument("--generations", type=int, default=80)
-    p.add_argument("--seed", type=int, default=4)
+    p.add_argument("--seed", type=int, default=3)
+    p.add_argument("--robust", action="store_true", help="score the worst of gains x0.95/1/1.05")
     p.add_argument("--seconds", type=float, default=40)
+    p.add_argument("--sigma", type=float, default=0.3, help="initial step (log scale)")
     p.add_argument("--out", default="tune_log.jsonl")
     a = p.parse_args()
     rng = random.Random(a.seed)
     work = tempfile.mkdtemp(prefix="tune_")
 
-    def robust(gains, tag, pool):
-        runs = pool.map(lambda f: simulate(a.hexapod, scaled(gains, f), a.seconds, work,
-                                           f"{tag}_{f}"), (0.95, 1.0, 1.05))
-        return min(runs, key=score)
+    factors = (0.95, 1.0, 1.05) if a.robust else (1.0,)
+
+    def evaluate(kids, tag, pool):
+        """Metrics of each kid (its worst over the factors), run two at a time."""
+        jobs = [(i, f) for i in range(len(kids)) for f in factors]
+        runs = list(pool.map(lambda j: simulate(a.hexapod, scaled(kids[j[0]], j[1]), a.seconds,
+                                                work, f"{tag}_{j[0]}_{j[1]}"), jobs))
+        n = len(factors)
+        return [min(runs[i * n:(i + 1) * n], key=score) for i in range(len(kids))]
 
     best = json.loads(a.start)
-    sigma = 0.2
+    sigma = a.sigma
     with ThreadPoolExecutor(2) as pool, open(a.out, "a") as log:
-        best_m = robust(best, "start", pool)
+        best_m = evaluate([best], "start", pool)[0]
         best_s = score(best_m)
         for gen in range(a.generations):
             kids = [mutate(rng, best, sigma) for _ in range(6)]
             improved = False
-            for i, kid in enumerate(kids):
-                m = robust(kid, f"g{gen}_{i}", pool)
+            for i, (kid, m) in enumerate(zip(kids, evaluate(kids, f"g{gen}", pool))):
                 s = score(m)
+                log.write(json.dumps({"gen": gen, "kid": i, "gains": kid, "score": s}) + "\n")
                 if s > best_s:
                     best, best_s, best_m, improved = kid, s, m, True
             sigma = min(max(sigma * (1.2 if improved else 0.92), 0.05), 0.6)
             log.write(json.dumps({"gen": gen, "best": best, "score": best_s, "sigma": sigma,
-                                  "worst_case_metrics": best_m}) + "\n")
+                                  "metrics": best_m}) + "\n")
             log.flush()
             print(f"gen {gen:3d} score {best_s:7.3f} sigma {sigma:.3f}", flush=True)
     print(json.dumps(best))

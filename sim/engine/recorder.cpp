@@ -43,6 +43,11 @@ CsvRecorder::~CsvRecorder() { Flush(); }
 
 namespace {
 
+constexpr char kDigitPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
 // Appends v and a comma at p: fixed point with 6 decimals (µm, µdeg, µN·m), trailing zeros
 // dropped. About ten times cheaper than shortest round-trip text, which keeps recording within
 // the step budget; the same double always gives the same text.
@@ -52,24 +57,38 @@ char* AppendNumber(char* p, double v) {
     *p++ = ',';
     return p;
   }
-  const long long scaled = std::llround(v * 1e6);
-  unsigned long long mag = scaled < 0 ? -static_cast<unsigned long long>(scaled) : scaled;
-  // Digits come least significant first: build them backwards in a small scratch.
+  // Round half away from zero, as std::llround, without the libm call (|v| < 1e12 fits).
+  const double x = v * 1e6;
+  const long long scaled = static_cast<long long>(x < 0.0 ? x - 0.5 : x + 0.5);
+  const unsigned long long mag = scaled < 0 ? -static_cast<unsigned long long>(scaled) : scaled;
+  unsigned long long whole = mag / 1000000;
+  unsigned frac = static_cast<unsigned>(mag % 1000000);
+  // Digits come least significant first: build them backwards, two at a time.
   char digits[24];
   char* d = digits + sizeof digits;
-  bool any_frac = false;
-  for (int i = 0; i < 6; ++i, mag /= 10) {
-    const char digit = static_cast<char>('0' + mag % 10);
-    if (digit != '0' || any_frac) {
-      *--d = digit;
-      any_frac = true;
+  if (frac != 0) {
+    int frac_len = 6;
+    while (frac % 10 == 0) {  // drop trailing zeros
+      frac /= 10;
+      --frac_len;
     }
+    for (; frac_len >= 2; frac_len -= 2, frac /= 100) {
+      d -= 2;
+      std::memcpy(d, kDigitPairs + 2 * (frac % 100), 2);
+    }
+    if (frac_len == 1) *--d = static_cast<char>('0' + frac);
+    *--d = '.';
   }
-  if (any_frac) *--d = '.';
-  do {
-    *--d = static_cast<char>('0' + mag % 10);
-    mag /= 10;
-  } while (mag != 0);
+  for (; whole >= 100; whole /= 100) {
+    d -= 2;
+    std::memcpy(d, kDigitPairs + 2 * (whole % 100), 2);
+  }
+  if (whole >= 10) {
+    d -= 2;
+    std::memcpy(d, kDigitPairs + 2 * whole, 2);
+  } else {
+    *--d = static_cast<char>('0' + whole);
+  }
   if (scaled < 0) *--d = '-';
   const std::size_t n = static_cast<std::size_t>(digits + sizeof digits - d);
   std::memcpy(p, d, n);
@@ -90,7 +109,7 @@ char* AppendText(char* p, std::string_view s) {
 void CsvRecorder::Record(const Simulation& sim) {
   if (sim.steps() % every_ != 0) return;
   const SensorFrame& s = sim.sensors();
-  const Attitude a = AttitudeOf(s.body_orientation);
+  const Attitude& a = s.body_attitude;
   // A row is at most ~130 fields of < 33 characters: format into the fixed row, then append.
   char* p = row_.data();
   p = AppendNumber(p, sim.time_s());

@@ -127,7 +127,7 @@ MetricsSample Simulation::Sample() const {
   m.body_x_m = sensors_.body_position.x();
   m.body_y_m = sensors_.body_position.y();
   m.body_z_m = sensors_.body_position.z();
-  const Attitude a = AttitudeOf(sensors_.body_orientation);
+  const Attitude& a = sensors_.body_attitude;
   m.roll_rad = a.roll;
   m.pitch_rad = a.pitch;
   m.yaw_rad = a.yaw;

@@ -322,6 +322,7 @@ void HexapodWorld::ReadSensors(SensorFrame& out) const {
   out.body_position = ToEigen(dBodyGetPosition(w.body));
   const dReal* q = dBodyGetQuaternion(w.body);
   out.body_orientation = Quaterniond(q[0], q[1], q[2], q[3]);
+  out.body_attitude = AttitudeOf(out.body_orientation);
   out.body_velocity = ToEigen(dBodyGetLinearVel(w.body));
   out.body_angular_velocity = ToEigen(dBodyGetAngularVel(w.body));
   out.body_ground_contact = w.body_touch;
