@@ -23,6 +23,7 @@ struct SimulateOptions {
   std::string solver = "step";
   int quick_iterations = 20;
   double dt_s = 0.005;
+  double contact_threshold_n = PhysicsConfig{}.contact_threshold_n;
   std::string start = "stand";
   double stand_s = -1.0;
   bool no_walk = false;
@@ -61,6 +62,7 @@ Scenario BuildScenario(const SimulateOptions& o) {
   s.physics.solver = o.solver == "quick" ? Solver::kQuick : Solver::kStep;
   s.physics.quick_iterations = o.quick_iterations;
   s.physics.dt_s = o.dt_s;
+  s.physics.contact_threshold_n = o.contact_threshold_n;
   s.start = o.start == "lying" ? StartPose::kLying : StartPose::kStand;
   s.stand_s = o.stand_s;
   s.walk = !o.no_walk;
@@ -211,6 +213,10 @@ Command AddSimulateCommand(CLI::App& root) {
   app->add_option("--dt", o->dt_s, "Time step (s)")
       ->capture_default_str()
       ->check(CLI::Range(1e-4, 0.05));
+  app->add_option("--contact-threshold", o->contact_threshold_n,
+                  "A foot is in contact when its vertical force exceeds this (N)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
   app->add_option("--start", o->start, "Start pose: stand, or lying on the ground")
       ->capture_default_str()
       ->check(CLI::IsMember({"stand", "lying"}));

@@ -107,6 +107,17 @@ fi
 run simulate --start lying --no-walk --seconds 2
 check "--start lying --no-walk exits 0" test "$rc" -eq 0
 
+# A threshold above the robot's weight: no foot ever counts as in contact, and the run says so.
+run simulate --seconds 1 --contact-threshold 200 --csv thr.csv --metrics thr.json
+check "--contact-threshold exits 0" test "$rc" -eq 0
+check "--contact-threshold 200: no contact in any row" python3 -c '
+import csv, sys
+rows = list(csv.DictReader(open("thr.csv")))
+sys.exit(any(r["leg%d_contact" % i] != "0" for r in rows for i in range(6)))'
+check "--contact-threshold is in the run record" python3 -c '
+import json, sys
+sys.exit(json.load(open("thr.json"))["run"]["physics"]["contact_threshold_n"] != 200)'
+
 # --- bad input: exit 2, a message naming the problem, no output -----------------------------------
 echo 'this is not json' >not_json.json
 echo '{"stance_strat": [20, 20, 20]}' >unknown_key.json
@@ -128,6 +139,7 @@ bad "unknown controller kind" 'magic' --seconds 1 --joint all=magic:1
 bad "negative seconds" 'seconds' --seconds -1
 bad "unknown preset" 'nope' --seconds 1 --preset nope
 bad "unknown solver" 'solver' --seconds 1 --solver nope
+bad "negative contact threshold" 'contact-threshold' --seconds 1 --contact-threshold -1
 bad "gait file that is not JSON" 'not_json\.json.*JSON' --seconds 1 --gait not_json.json
 bad "gait file with an unknown key" 'stance_strat' --seconds 1 --gait unknown_key.json
 bad "gait file with a non-numeric angle" 'stance_start\.hip1_deg' \
