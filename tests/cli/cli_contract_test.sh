@@ -107,16 +107,16 @@ fi
 run simulate --start lying --no-walk --seconds 2
 check "--start lying --no-walk exits 0" test "$rc" -eq 0
 
-# A threshold above the robot's weight: no foot ever counts as in contact, and the run says so.
-run simulate --seconds 1 --contact-threshold 200 --csv thr.csv --metrics thr.json
+# Standing, no foot carries 100 N: with that threshold none ever counts as in contact.
+run simulate --seconds 1 --no-walk --contact-threshold 100 --csv thr.csv --metrics thr.json
 check "--contact-threshold exits 0" test "$rc" -eq 0
-check "--contact-threshold 200: no contact in any row" python3 -c '
+check "--contact-threshold 100: no contact in any row" python3 -c '
 import csv, sys
 rows = list(csv.DictReader(open("thr.csv")))
 sys.exit(any(r["leg%d_contact" % i] != "0" for r in rows for i in range(6)))'
 check "--contact-threshold is in the run record" python3 -c '
 import json, sys
-sys.exit(json.load(open("thr.json"))["run"]["physics"]["contact_threshold_n"] != 200)'
+sys.exit(json.load(open("thr.json"))["run"]["physics"]["contact_threshold_n"] != 100)'
 
 # --- bad input: exit 2, a message naming the problem, no output -----------------------------------
 echo 'this is not json' >not_json.json
