@@ -5,9 +5,15 @@ add_custom_target(hexapod_version
   BYPRODUCTS ${version_header}
   COMMENT "Stamping the build with the git commit")
 
+add_library(hexapod_plot plot/plot.cpp)
+hexapod_target_defaults(hexapod_plot)
+
 add_library(hexapod_cli cli/progress.cpp cli/simulate_command.cpp cli/bench_command.cpp
-                        cli/joint_specs.cpp)
-target_link_libraries(hexapod_cli PUBLIC hexapod_api CLI11::CLI11 Threads::Threads)
+                        cli/joint_specs.cpp cli/ranges.cpp cli/sweep_command.cpp
+                        cli/step_response_command.cpp cli/terrain_spec.cpp
+                        cli/terrain_suite_command.cpp)
+target_link_libraries(hexapod_cli PUBLIC hexapod_api hexapod_experiments hexapod_plot CLI11::CLI11
+                                         Threads::Threads)
 target_include_directories(hexapod_cli PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 add_dependencies(hexapod_cli hexapod_version)
 hexapod_target_defaults(hexapod_cli)

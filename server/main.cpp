@@ -13,7 +13,9 @@ int main(int argc, char** argv) {
   app.set_version_flag(
       "--version", std::string("hexapod ") + hexapod::kVersion + " (" + hexapod::kGitHash + ")");
   app.require_subcommand(1);
-  const Command commands[] = {AddSimulateCommand(app), AddBenchCommand(app)};
+  const Command commands[] = {AddSimulateCommand(app), AddSweepCommand(app),
+                              AddStepResponseCommand(app), AddTerrainSuiteCommand(app),
+                              AddBenchCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

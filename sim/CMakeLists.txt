@@ -5,7 +5,8 @@ target_link_libraries(hexapod_model PUBLIC Eigen3::Eigen)
 hexapod_target_defaults(hexapod_model)
 
 # The only module that includes <ode/ode.h>; its headers do not expose ODE types.
-add_library(hexapod_physics physics/hexapod_world.cpp)
+add_library(hexapod_physics physics/hexapod_world.cpp physics/limb_rig.cpp physics/terrain.cpp
+                            physics/ode_support.cpp)
 target_link_libraries(hexapod_physics PUBLIC hexapod_model PRIVATE PkgConfig::ODE)
 hexapod_target_defaults(hexapod_physics)
 
@@ -20,3 +21,9 @@ hexapod_target_defaults(hexapod_gait)
 add_library(hexapod_engine engine/simulation.cpp engine/recorder.cpp engine/metrics.cpp)
 target_link_libraries(hexapod_engine PUBLIC hexapod_physics hexapod_control hexapod_gait)
 hexapod_target_defaults(hexapod_engine)
+
+# Job runners: pure functions of their spec (and seed), with progress callbacks and cancellation.
+add_library(hexapod_experiments experiments/limb_experiments.cpp experiments/terrain_suite.cpp
+                                experiments/parallel.cpp)
+target_link_libraries(hexapod_experiments PUBLIC hexapod_engine Threads::Threads)
+hexapod_target_defaults(hexapod_experiments)

@@ -9,6 +9,12 @@ add_executable(hexapod_tests
   sim/simulation_test.cpp
   sim/metrics_test.cpp
   sim/recorder_test.cpp
+  sim/limb_rig_test.cpp
+  sim/terrain_test.cpp
+  experiments/limb_experiments_test.cpp
+  experiments/terrain_suite_test.cpp
+  cli/ranges_test.cpp
+  cli/terrain_spec_test.cpp
   api/json_codec_test.cpp
   cli/joint_specs_test.cpp
   layering_test.cpp

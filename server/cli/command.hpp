@@ -19,5 +19,8 @@ struct Command {
 
 Command AddSimulateCommand(CLI::App& root);
 Command AddBenchCommand(CLI::App& root);
+Command AddSweepCommand(CLI::App& root);
+Command AddStepResponseCommand(CLI::App& root);
+Command AddTerrainSuiteCommand(CLI::App& root);
 
 }  // namespace hexapod::cli

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/physics/ode_support.hpp"
+
 namespace hexapod {
 namespace {
 
@@ -101,6 +103,7 @@ struct HexapodWorld::Impl {
   RobotSpec robot;
   PhysicsConfig config;
 
+  std::unique_ptr<PrivateStepThreading> threading;  // outlives the world (destroyed in ~Impl)
   dWorldID world = nullptr;
   dSpaceID space = nullptr;
   dJointGroupID contacts = nullptr;
@@ -147,6 +150,7 @@ struct HexapodWorld::Impl {
 
   void Build(const InitialPose& pose) {
     world = dWorldCreate();
+    threading = std::make_unique<PrivateStepThreading>(world);
     space = dSimpleSpaceCreate(nullptr);
     contacts = dJointGroupCreate(0);
     dWorldSetGravity(world, 0, 0, config.gravity_z);

@@ -118,6 +118,39 @@ check "--contact-threshold is in the run record" python3 -c '
 import json, sys
 sys.exit(json.load(open("thr.json"))["run"]["physics"]["contact_threshold_n"] != 100)'
 
+# --- sweep and step response ---------------------------------------------------------------------
+run sweep --kp 1:3:1 --ki 0.5:1:0.5 --seconds 1 --out sw1.csv --workers 1
+check "sweep exits 0" test "$rc" -eq 0
+check "sweep CSV header" test "$(head -n 1 sw1.csv)" = "kp,ki,kd,sum_sq_error,time_to_target_s"
+check "sweep CSV has 3 x 2 rows" test "$(rows sw1.csv)" -eq 6
+check "sweep rows in grid order (Kp outer, Ki inner)" \
+  test "$(cut -d, -f1,2 sw1.csv | tail -n +2 | paste -sd' ')" = "1,0.5 1,1 2,0.5 2,1 3,0.5 3,1"
+run sweep --kp 1:3:1 --ki 0.5:1:0.5 --seconds 1 --out sw2.csv --workers 2
+check "sweep with 2 workers gives the same CSV" cmp -s sw1.csv sw2.csv
+run sweep --kp 1:3:1 --ki 0.5:1:0.5 --seconds 1 --out sw3.csv --picture sw.png
+check "sweep draws a PNG heat map" test "$(head -c 4 sw.png | tail -c 3)" = "PNG"
+for args in "--kp 3:1:1" "--kp 1:3:0" "--ki 1:2" "--kp x:2:1" "--kd -1" "--seconds 0"; do
+  rm -f bad.csv bad.csv.partial
+  # shellcheck disable=SC2086
+  run sweep $args --out bad.csv
+  check "sweep $args: exits 2" test "$rc" -eq 2
+  check "sweep $args: writes nothing" test ! -e bad.csv -a ! -e bad.csv.partial
+done
+
+run step-response --kp 6 --ki 9 --kd 0.1 --csv sr.csv --json sr.json --picture sr.png
+check "step-response exits 0" test "$rc" -eq 0
+check "step-response CSV header" test "$(head -n 1 sr.csv)" = "t_s,angle_deg,torque_nm,p_nm,i_nm,d_nm"
+check "step-response CSV has 6 s of steps" test "$(rows sr.csv)" -eq 1201
+check "step-response JSON has the summary keys" python3 -c '
+import json, sys
+d = json.load(open("sr.json"))
+need = ["time_to_target_s", "overshoot_deg", "overshoot_count", "settling_time_s", "sum_sq_error"]
+sys.exit(any(k not in d for k in need) or d["run"]["gains"]["kp"] != 6)'
+check "step-response draws a PNG" test "$(head -c 4 sr.png | tail -c 3)" = "PNG"
+run step-response --kp -6 --csv bad.csv
+check "step-response with a negative gain exits 2" test "$rc" -eq 2
+check "step-response names the bad gain" grep -q "kp" err.txt
+
 # --- bad input: exit 2, a message naming the problem, no output -----------------------------------
 echo 'this is not json' >not_json.json
 echo '{"stance_strat": [20, 20, 20]}' >unknown_key.json

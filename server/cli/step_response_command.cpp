@@ -1,0 +1,138 @@
+// `hexapod step-response`: one PID step response on the single-limb rig, with its P, I, D terms.
+
+#include <charconv>
+#include <cstdio>
+#include <memory>
+
+#include "api/experiments_codec.hpp"
+#include "server/cli/command.hpp"
+#include "server/cli/output_file.hpp"
+#include "server/plot/plot.hpp"
+#include "server/version.hpp"
+#include "sim/experiments/limb_experiments.hpp"
+
+namespace hexapod::cli {
+namespace {
+
+struct StepResponseOptions {
+  double kp = 6.0, ki = 9.0, kd = 0.1;
+  double seconds = 6.0;
+  double target_deg = 45.0;
+  double tolerance_deg = 2.0;
+  bool no_gravity = false;
+  std::string csv, json, picture;
+};
+
+std::string ToCsv(const std::vector<LimbSample>& samples) {
+  std::string s = "t_s,angle_deg,torque_nm,p_nm,i_nm,d_nm\n";
+  char buf[32];
+  for (const auto& x : samples) {
+    for (double v : {x.t_s, x.angle_deg, x.torque_nm, x.p_nm, x.i_nm, x.d_nm}) {
+      s.append(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+      s += ',';
+    }
+    s.back() = '\n';
+  }
+  return s;
+}
+
+void DrawResponse(const std::string& path, const LimbRunSpec& spec, const StepResponse& r) {
+  plot::Series angle{"angle", {}, {}}, target{"target", {}, {}};
+  plot::Series torque{"torque", {}, {}}, p{"P", {}, {}}, i{"I", {}, {}}, d{"D", {}, {}};
+  for (const auto& x : r.samples) {
+    angle.x.push_back(x.t_s);
+    angle.y.push_back(x.angle_deg);
+    for (auto* s : {&torque, &p, &i, &d}) s->x.push_back(x.t_s);
+    torque.y.push_back(x.torque_nm);
+    p.y.push_back(x.p_nm);
+    i.y.push_back(x.i_nm);
+    d.y.push_back(x.d_nm);
+  }
+  target.x = {0.0, spec.seconds};
+  target.y = {spec.target_deg, spec.target_deg};
+  char title[160];
+  std::snprintf(title, sizeof title, "Step response on the lifted limb: Kp %g, Ki %g, Kd %g",
+                spec.gains.kp, spec.gains.ki, spec.gains.kd);
+  plot::WriteLinePlots(path, title,
+                       {{"joint angle", "t (s)", "angle (deg)", {angle, target}},
+                        {"torque and its PID terms", "t (s)", "torque (N m)", {torque, p, i, d}}});
+}
+
+int RunStepResponseCommand(const StepResponseOptions& o) {
+  LimbRunSpec spec;
+  spec.gains = {o.kp, o.ki, o.kd, {}, {}};
+  spec.seconds = o.seconds;
+  spec.target_deg = o.target_deg;
+  spec.tolerance_deg = o.tolerance_deg;
+  if (o.no_gravity) spec.rig.gravity_z = 0.0;
+  std::unique_ptr<PendingFile> csv, json;
+  try {
+    spec.Validate();
+    if (!o.csv.empty()) csv = std::make_unique<PendingFile>(o.csv);
+    if (!o.json.empty()) json = std::make_unique<PendingFile>(o.json);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "hexapod step-response: %s\n", e.what());
+    return kExitBadInput;
+  }
+
+  const StepResponse r = RunStepResponse(spec);
+  const StepResponseSummary& s = r.summary;
+  nlohmann::json doc = api::ToJson(s);
+  doc["run"] = {{"version", kVersion},
+                {"git", kGitHash},
+                {"gains", api::ToJson(spec.gains)},
+                {"seconds", spec.seconds},
+                {"target_deg", spec.target_deg},
+                {"tolerance_deg", spec.tolerance_deg},
+                {"rig", api::ToJson(spec.rig)}};
+  if (csv) {
+    csv->stream() << ToCsv(r.samples);
+    csv->Commit();
+  }
+  if (json) {
+    json->stream() << doc.dump(2) << '\n';
+    json->Commit();
+  }
+  std::printf("Step response, Kp %g Ki %g Kd %g, target %g deg\n", o.kp, o.ki, o.kd, o.target_deg);
+  const auto opt = [](const std::optional<double>& v) {
+    return v ? std::to_string(*v).substr(0, 6) + " s" : std::string("never");
+  };
+  std::printf(
+      "  time to target   %s\n  overshoot        %.3f deg (%d excursions)\n"
+      "  settling time    %s\n  sum of e^2       %.4f rad^2\n  final angle      %.3f deg\n",
+      opt(s.time_to_target_s).c_str(), s.overshoot_deg, s.overshoot_count,
+      opt(s.settling_time_s).c_str(), s.sum_sq_error, s.final_angle_deg);
+  if (s.diverged) std::printf("  DIVERGED: the angle became non-finite\n");
+  if (!o.picture.empty()) {
+    try {
+      DrawResponse(o.picture, spec, r);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hexapod step-response: no picture: %s\n", e.what());
+      return kExitFailure;
+    }
+  }
+  return s.diverged ? kExitDiverged : kExitOk;
+}
+
+}  // namespace
+
+Command AddStepResponseCommand(CLI::App& root) {
+  auto o = std::make_shared<StepResponseOptions>();
+  CLI::App* app =
+      root.add_subcommand("step-response", "One PID step response on the single lifted limb");
+  app->add_option("--kp", o->kp, "N m/rad")->capture_default_str();
+  app->add_option("--ki", o->ki, "N m/(rad s)")->capture_default_str();
+  app->add_option("--kd", o->kd, "N m s/rad")->capture_default_str();
+  app->add_option("--seconds", o->seconds, "Simulated time")->capture_default_str();
+  app->add_option("--target-deg", o->target_deg, "Target, lifted outward from hanging")
+      ->capture_default_str();
+  app->add_option("--tolerance-deg", o->tolerance_deg, "Reached when |error| is below this")
+      ->capture_default_str();
+  app->add_flag("--no-gravity", o->no_gravity, "Switch gravity off (analytic checks)");
+  app->add_option("--csv", o->csv, "CSV: t_s, angle_deg, torque_nm, p_nm, i_nm, d_nm");
+  app->add_option("--json", o->json, "JSON summary and run record");
+  app->add_option("--picture", o->picture, "PNG: angle, torque and its P, I, D terms");
+  return {app, [o] { return RunStepResponseCommand(*o); }};
+}
+
+}  // namespace hexapod::cli

@@ -1,0 +1,154 @@
+// `hexapod sweep`: the study's (Kp, Ki) gain sweep on the single-limb rig (SPEC §8.1).
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "server/cli/command.hpp"
+#include "server/cli/output_file.hpp"
+#include "server/cli/progress.hpp"
+#include "server/cli/ranges.hpp"
+#include "server/plot/plot.hpp"
+#include "sim/experiments/limb_experiments.hpp"
+
+namespace hexapod::cli {
+namespace {
+
+struct SweepOptions {
+  std::string kp = "0.1:10.2:0.1";
+  std::string ki = "0.1:10.2:0.1";
+  double kd = 0.1;
+  double seconds = 6.0;
+  double target_deg = 45.0;
+  int workers = 0;
+  std::string out;
+  std::string picture;
+};
+
+void AppendNumber(std::string& s, double v) {
+  char buf[32];
+  s.append(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
+std::string ToCsv(const std::vector<GainSweepRow>& rows) {
+  std::string s = "kp,ki,kd,sum_sq_error,time_to_target_s\n";
+  for (const auto& r : rows) {
+    AppendNumber(s, r.kp);
+    s += ',';
+    AppendNumber(s, r.ki);
+    s += ',';
+    AppendNumber(s, r.kd);
+    s += ',';
+    AppendNumber(s, r.sum_sq_error);
+    s += ',';
+    if (r.time_to_target_s) AppendNumber(s, *r.time_to_target_s);
+    s += '\n';
+  }
+  return s;
+}
+
+void DrawHeatMap(const std::string& path, const GainSweepSpec& spec,
+                 const std::vector<GainSweepRow>& rows) {
+  plot::HeatMap map;
+  map.title = "Gain sweep on the lifted limb: sum of squared error over " +
+              std::to_string(static_cast<int>(spec.run.seconds)) + " s, target " +
+              std::to_string(static_cast<int>(spec.run.target_deg)) + " deg, Kd " +
+              std::to_string(spec.run.gains.kd).substr(0, 5);
+  map.xlabel = "Kp (N m/rad)";
+  map.ylabel = "Ki (N m/(rad s))";
+  map.zlabel = "sum of e^2 (rad^2)";
+  map.x = spec.kp.Values();
+  map.y = spec.ki.Values();
+  map.z.assign(map.x.size() * map.y.size(), std::nan(""));
+  // Rows run Kp outer, Ki inner; the map wants z[i_ki · n_kp + i_kp].
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::size_t ikp = i / map.y.size(), iki = i % map.y.size();
+    if (!rows[i].diverged) map.z[iki * map.x.size() + ikp] = rows[i].sum_sq_error;
+  }
+  map.log_z = true;
+  plot::WriteHeatMap(path, map);
+}
+
+int RunSweep(const SweepOptions& o) {
+  GainSweepSpec spec;
+  std::unique_ptr<PendingFile> csv;
+  try {
+    spec.kp = ParseGridAxis(o.kp, "--kp");
+    spec.ki = ParseGridAxis(o.ki, "--ki");
+    spec.run.gains = {0.0, 0.0, o.kd, {}, {}};
+    spec.run.seconds = o.seconds;
+    spec.run.target_deg = o.target_deg;
+    spec.run.Validate();
+    for (double v : spec.kp.Values()) PidGains{v, 0, 0, {}, {}}.Validate("--kp");
+    for (double v : spec.ki.Values()) PidGains{0, v, 0, {}, {}}.Validate("--ki");
+    csv = std::make_unique<PendingFile>(o.out);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "hexapod sweep: %s\n", e.what());
+    return kExitBadInput;
+  }
+
+  const std::size_t pairs = spec.kp.Values().size() * spec.ki.Values().size();
+  const int workers = ResolveWorkers(o.workers);
+  std::fprintf(stderr, "sweeping %zu (Kp, Ki) pairs, %g s each, on %d worker%s\n", pairs, o.seconds,
+               workers, workers == 1 ? "" : "s");
+  ProgressBar bar("sweep", static_cast<double>(pairs), "pairs");
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto rows = RunGainSweep(
+      spec, workers, [&](std::size_t done, std::size_t) { bar.Update(static_cast<double>(done)); });
+  bar.Finish();
+  if (rows.empty()) {
+    std::fprintf(stderr, "hexapod sweep: cancelled\n");
+    return kExitFailure;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  csv->stream() << ToCsv(rows);
+  csv->Commit();
+  const auto best = std::min_element(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+    return !a.diverged && (b.diverged || a.sum_sq_error < b.sum_sq_error);
+  });
+  const auto diverged =
+      std::count_if(rows.begin(), rows.end(), [](const auto& r) { return r.diverged; });
+  std::printf("%zu pairs in %.1f s (%.0f pairs/s, %d workers) -> %s\n", rows.size(), wall,
+              static_cast<double>(rows.size()) / wall, workers, o.out.c_str());
+  std::printf("lowest sum of e^2: %.4g rad^2 at Kp %g, Ki %g", best->sum_sq_error, best->kp,
+              best->ki);
+  if (best->time_to_target_s)
+    std::printf(" (reaches %g deg at %.3f s)", o.target_deg, *best->time_to_target_s);
+  std::printf("\n%ld pairs diverged\n", static_cast<long>(diverged));
+  if (!o.picture.empty()) {
+    try {
+      DrawHeatMap(o.picture, spec, rows);
+      std::printf("heat map -> %s\n", o.picture.c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hexapod sweep: no picture: %s\n", e.what());
+      return kExitFailure;
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command AddSweepCommand(CLI::App& root) {
+  auto o = std::make_shared<SweepOptions>();
+  CLI::App* app = root.add_subcommand(
+      "sweep", "Sweep (Kp, Ki) on the single lifted limb and record the squared error");
+  app->add_option("--kp", o->kp, "Kp grid START:STOP:STEP (N m/rad)")->capture_default_str();
+  app->add_option("--ki", o->ki, "Ki grid START:STOP:STEP (N m/(rad s))")->capture_default_str();
+  app->add_option("--kd", o->kd, "Kd for every pair (N m s/rad)")->capture_default_str();
+  app->add_option("--seconds", o->seconds, "Simulated time per pair")->capture_default_str();
+  app->add_option("--target-deg", o->target_deg, "Target angle, lifted outward from hanging")
+      ->capture_default_str();
+  app->add_option("--workers", o->workers, "Worker threads (0: one per core)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  app->add_option("--out", o->out, "CSV: kp, ki, kd, sum_sq_error, time_to_target_s")->required();
+  app->add_option("--picture", o->picture, "PNG heat map of the error surface");
+  return {app, [o] { return RunSweep(*o); }};
+}
+
+}  // namespace hexapod::cli
