@@ -143,4 +143,82 @@ json ParseJson(std::string_view text, const std::string& what) {
   }
 }
 
+// --- terrain ---------------------------------------------------------------------------------
+
+json ToJson(const TerrainSpec& t) {
+  json j = {{"kind", TerrainKindName(t.kind)}};
+  switch (t.kind) {
+    case TerrainKind::kFlat:
+      break;
+    case TerrainKind::kBoxes:
+      j["height_m"] = t.height_m;
+      j["seed"] = t.seed;
+      j["density_per_m2"] = t.density_per_m2;
+      j["box_size_m"] = t.box_size_m;
+      break;
+    case TerrainKind::kHeightField:
+      j["height_m"] = t.height_m;
+      j["seed"] = t.seed;
+      j["cell_m"] = t.cell_m;
+      break;
+    case TerrainKind::kSlope:
+      j["slope_deg"] = t.slope_deg;
+      break;
+  }
+  return j;
+}
+
+json ToJson(const TerrainWalk& w) {
+  const GaitMetrics& m = w.metrics;
+  return {{"height_m", w.height_m},
+          {"seed", w.seed},
+          {"passed", w.passed},
+          {"fell", w.fell},
+          {"fall_time_s", m.fall_time_s ? json(*m.fall_time_s) : json(nullptr)},
+          {"diverged", w.divergence.has_value()},
+          {"divergence", w.divergence
+                             ? json{{"t_s", w.divergence->t_s}, {"reason", w.divergence->reason}}
+                             : json(nullptr)},
+          {"distance_m", w.distance_m},
+          {"speed_m_per_min", w.speed_m_per_min},
+          {"heading_change_deg", w.heading_change_deg},
+          {"lateral_drift_m_per_m", m.lateral_drift_m_per_m},
+          {"max_tilt_deg", m.max_tilt_deg},
+          {"min_body_height_m", m.min_body_height_m},
+          {"mean_body_height_m", m.mean_body_height_m},
+          {"cycle_period_s", m.cycle_period_s}};
+}
+
+json ToJson(const TerrainHeightSummary& s) {
+  return {{"height_m", s.height_m},
+          {"walks", s.walks},
+          {"passed", s.passed},
+          {"falls", s.falls},
+          {"pass_rate", s.pass_rate},
+          {"median_speed_m_per_min", s.median_speed_m_per_min},
+          {"median_heading_change_deg", s.median_heading_change_deg},
+          {"median_abs_heading_change_deg", s.median_abs_heading_change_deg}};
+}
+
+json TerrainSuiteToJson(const TerrainSuiteSpec& spec, const TerrainSuiteResult& r) {
+  json summary = json::array(), walks = json::array();
+  for (const auto& s : r.heights) summary.push_back(ToJson(s));
+  for (const auto& w : r.walks) walks.push_back(ToJson(w));
+  json terrain = ToJson(spec.terrain);  // the template: height and seed vary per walk
+  terrain.erase("height_m");
+  terrain.erase("seed");
+  return {{"kind", TerrainKindName(spec.terrain.kind)},
+          {"terrain", terrain},
+          {"heights_m", spec.heights_m},
+          {"seeds", spec.seeds},
+          {"first_seed", spec.first_seed},
+          {"seconds", spec.seconds},
+          {"pass_fraction", spec.pass_fraction},
+          {"flat", ToJson(r.flat)},
+          {"flat_distance_m", r.flat.distance_m},
+          {"pass_distance_m", r.pass_distance_m},
+          {"summary", summary},
+          {"walks", walks}};
+}
+
 }  // namespace hexapod::api

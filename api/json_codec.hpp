@@ -8,6 +8,7 @@
 
 #include "sim/engine/metrics.hpp"
 #include "sim/engine/simulation.hpp"
+#include "sim/experiments/terrain_suite.hpp"
 
 namespace hexapod::api {
 
@@ -28,5 +29,22 @@ GaitParams GaitParamsFromJson(const nlohmann::json& j, const GaitParams& base = 
 
 /// Parses text as JSON; throws CodecError with the parser's position on bad syntax.
 nlohmann::json ParseJson(std::string_view text, const std::string& what);
+
+// --- terrain (docs/terrain.md) ---------------------------------------------------------------
+
+/// {"kind", then the parameters of that kind: height_m, seed, density_per_m2, box_size_m,
+/// cell_m, slope_deg}.
+nlohmann::json ToJson(const TerrainSpec& t);
+/// One suite walk: height_m, seed, passed, fell, fall_time_s, diverged, divergence,
+/// distance_m, speed_m_per_min, heading_change_deg, lateral_drift_m_per_m, max_tilt_deg,
+/// min_body_height_m, mean_body_height_m, cycle_period_s.
+nlohmann::json ToJson(const TerrainWalk& w);
+/// height_m, walks, passed, falls, pass_rate, median_speed_m_per_min,
+/// median_heading_change_deg, median_abs_heading_change_deg.
+nlohmann::json ToJson(const TerrainHeightSummary& s);
+/// The whole suite: its spec (kind, terrain: the kind's other parameters, heights_m, seeds,
+/// first_seed, seconds, pass_fraction), flat (the reference walk), flat_distance_m,
+/// pass_distance_m, summary (one per height) and walks (height-major, seed-minor).
+nlohmann::json TerrainSuiteToJson(const TerrainSuiteSpec& spec, const TerrainSuiteResult& r);
 
 }  // namespace hexapod::api

@@ -10,6 +10,7 @@
 #include "server/cli/command.hpp"
 #include "server/cli/joint_specs.hpp"
 #include "server/cli/progress.hpp"
+#include "server/cli/terrain_spec.hpp"
 #include "server/version.hpp"
 #include "sim/engine/recorder.hpp"
 
@@ -28,6 +29,7 @@ struct SimulateOptions {
   double stand_s = -1.0;
   bool no_walk = false;
   std::string gait_file;
+  std::string terrain = "flat";
   std::vector<std::string> joints;
   std::string csv;
   std::string metrics;
@@ -66,6 +68,7 @@ Scenario BuildScenario(const SimulateOptions& o) {
   s.start = o.start == "lying" ? StartPose::kLying : StartPose::kStand;
   s.stand_s = o.stand_s;
   s.walk = !o.no_walk;
+  s.terrain = ParseTerrainSpec(o.terrain);
   if (!o.gait_file.empty()) {
     std::ifstream in(o.gait_file);
     if (!in) throw std::invalid_argument("cannot read gait file '" + o.gait_file + "'");
@@ -118,6 +121,7 @@ nlohmann::json RunRecord(const SimulateOptions& o, const Scenario& s) {
           {"stand_s", s.StandSeconds()},
           {"walk", s.walk},
           {"joints", o.joints},
+          {"terrain", FormatTerrainSpec(s.terrain)},
           {"physics", api::ToJson(s.physics)},
           {"gait", api::ToJson(s.gait)}};
 }
@@ -226,6 +230,10 @@ Command AddSimulateCommand(CLI::App& root) {
   app->add_flag("--no-walk", o->no_walk, "Only stand: hold the stance START pose");
   app->add_option("--gait", o->gait_file, "Gait table as JSON (docs/data.md)")
       ->check(CLI::ExistingFile);
+  app->add_option("--terrain", o->terrain,
+                  "Ground: flat, boxes:height=0.03,seed=4, heightfield:height=0.03,seed=4, "
+                  "slope:deg=5 (docs/terrain.md)")
+      ->capture_default_str();
   app->add_option("--joint", o->joints,
                   "Joint controller, e.g. leg1.hip1=pid:18,27,0.3 (legN.*, all select several)");
   app->add_option("--csv", o->csv, "Write one CSV row per recorded step");

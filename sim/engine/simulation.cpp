@@ -18,6 +18,7 @@ double Scenario::StandSeconds() const {
 void Scenario::Validate() const {
   robot.Validate();
   physics.Validate();
+  terrain.Validate();
   gait.Validate();
   if (!std::isfinite(stand_s)) throw std::invalid_argument("stand_s must be finite");
   if (!(max_segment_speed > 0.0) || !(max_segment_spin > 0.0)) {
@@ -41,7 +42,7 @@ InitialPose MakeInitialPose(const Scenario& s) {
 
 Simulation::Simulation(const Scenario& scenario)
     : scenario_((scenario.Validate(), scenario)),
-      world_(scenario.robot, scenario.physics, MakeInitialPose(scenario)),
+      world_(scenario.robot, scenario.physics, MakeInitialPose(scenario), scenario.terrain),
       controllers_(PresetGains(scenario.preset)),
       gait_(scenario.robot, scenario.gait) {
   world_.ReadSensors(sensors_);

@@ -25,6 +25,8 @@ std::string_view StartPoseName(StartPose start);
 struct Scenario {
   RobotSpec robot;
   PhysicsConfig physics;
+  /// The ground: flat (the plane z = 0) by default; terrain keeps a flat start zone.
+  TerrainSpec terrain;
   GaitParams gait;
   std::string preset = "default";
   StartPose start = StartPose::kStand;

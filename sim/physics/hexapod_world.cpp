@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -27,8 +28,19 @@ struct GeomTag {
   Part part = Part::kGround;
   int leg = -1;
   dBodyID body = nullptr;
+  // ODE collides a cylinder with a heightfield through its triangles' planes only, which misses
+  // a wide disc over small triangles. Boxes inscribed in the disc (whose corners ODE does test)
+  // stand in for it against heightfields; the disc itself meets only the other ground geoms.
+  bool heightfield = false;    ///< environment: this is the heightfield
+  bool disc_stand_in = false;  ///< robot: a box inside the body disc, for heightfields only
   bool IsRobot() const { return part != Part::kGround; }
 };
+
+// Tag slots: body, 18 segments, then the environment's and the disc's stand-ins.
+constexpr std::size_t kGroundTag = 1 + kLegCount * kJointsPerLeg;
+constexpr std::size_t kFieldTag = kGroundTag + 1;
+constexpr std::size_t kStandInTag = kFieldTag + 1;
+constexpr int kDiscStandIns = 4;  // squares turned by 22.5°: together a 16-gon in the disc
 
 Vector3d ToEigen(const dReal* v) { return {v[0], v[1], v[2]}; }
 
@@ -102,10 +114,13 @@ Attitude AttitudeOf(const Quaterniond& orientation) {
 struct HexapodWorld::Impl {
   RobotSpec robot;
   PhysicsConfig config;
+  TerrainGeometry terrain;
 
   std::unique_ptr<PrivateStepThreading> threading;  // outlives the world (destroyed in ~Impl)
   dWorldID world = nullptr;
-  dSpaceID space = nullptr;
+  dSpaceID space = nullptr;      // the robot's geoms only: robot–robot pairs are never tested
+  dSpaceID env_space = nullptr;  // static environment: plane, boxes, heightfield
+  dHeightfieldDataID heightfield = nullptr;
   dJointGroupID contacts = nullptr;
 
   dBodyID body = nullptr;
@@ -122,11 +137,18 @@ struct HexapodWorld::Impl {
   int feedback_count = 0;
   bool body_touch = false;
   std::array<dContact, 16> scratch{};
+  // The disc's stand-ins overlap, so a heightfield vertex inside several of them gives the
+  // same contact several times: redundant constraints that make the LCP degenerate. Keep one.
+  static constexpr int kMaxStandInContacts = 64;
+  std::array<Vector3d, kMaxStandInContacts> stand_in_points{};
+  int stand_in_count = 0;
 
   ~Impl() {
     if (contacts) dJointGroupDestroy(contacts);
     if (space) dSpaceDestroy(space);  // destroys its geoms too (cleanup mode on)
-    if (world) dWorldDestroy(world);  // destroys bodies and joints
+    if (env_space) dSpaceDestroy(env_space);
+    if (heightfield) dGeomHeightfieldDataDestroy(heightfield);  // after its geom
+    if (world) dWorldDestroy(world);                            // destroys bodies and joints
   }
 
   dBodyID MakeBody(double mass_kg, int direction, double radius, double length, bool capsule,
@@ -152,6 +174,11 @@ struct HexapodWorld::Impl {
     world = dWorldCreate();
     threading = std::make_unique<PrivateStepThreading>(world);
     space = dSimpleSpaceCreate(nullptr);
+    env_space = dHashSpaceCreate(nullptr);
+    // A higher sublevel makes dSpaceCollide2 walk the environment's geoms and pass the robot's
+    // space as one geom: each box is tested against the robot's overall bounding box first,
+    // and only nearby ones against its 19 segments.
+    dSpaceSetSublevel(env_space, 1);
     contacts = dJointGroupCreate(0);
     dWorldSetGravity(world, 0, 0, config.gravity_z);
     dWorldSetERP(world, config.world_erp);
@@ -159,9 +186,10 @@ struct HexapodWorld::Impl {
     dWorldSetQuickStepNumIterations(world, config.quick_iterations);
     dWorldSetAutoDisableFlag(world, 0);
 
-    tags.resize(1 + kLegCount * kJointsPerLeg + 1);
-    tags.back() = GeomTag{GeomTag::Part::kGround, -1, nullptr};
-    dGeomSetData(dCreatePlane(space, 0, 0, 1, 0), &tags.back());
+    tags.resize(kStandInTag + kDiscStandIns);
+    tags[kGroundTag] = GeomTag{GeomTag::Part::kGround, -1, nullptr};
+    tags[kFieldTag] = GeomTag{GeomTag::Part::kGround, -1, nullptr, true, false};
+    BuildEnvironment(&tags[kGroundTag], &tags[kFieldTag]);
 
     // Build everything in the reference pose (all joint angles zero) around the origin, so that
     // ODE records that pose as every hinge's zero; then move the bodies to the initial pose.
@@ -196,7 +224,54 @@ struct HexapodWorld::Impl {
         hinges[JointIndex(leg, static_cast<JointKind>(j))] = h;
       }
     }
+    if (heightfield != nullptr) {
+      const double side = std::sqrt(2.0) * robot.body_radius_m;
+      for (int k = 0; k < kDiscStandIns; ++k) {
+        dGeomID g = dCreateBox(space, side, side, robot.body_thickness_m);
+        dGeomSetBody(g, body);
+        dMatrix3 r;
+        dRFromAxisAndAngle(r, 0, 0, 1, k * std::numbers::pi / (2 * kDiscStandIns));
+        dGeomSetOffsetRotation(g, r);
+        tags[kStandInTag + k] = GeomTag{GeomTag::Part::kBody, -1, body, false, true};
+        dGeomSetData(g, &tags[kStandInTag + k]);
+      }
+    }
     PlaceRobot(pose);
+  }
+
+  // The ground plane (flat: exactly as before terrain existed), plus the terrain's geoms.
+  void BuildEnvironment(GeomTag* ground, GeomTag* field) {
+    dGeomSetData(dCreatePlane(env_space, 0, 0, 1, terrain.plane_z_m), ground);
+    for (const TerrainBox& b : terrain.boxes) {
+      dGeomID g = dCreateBox(env_space, b.size_m, b.size_m, b.height_m);
+      dGeomSetPosition(g, b.x_m, b.y_m, 0.5 * b.height_m);
+      dMatrix3 r;
+      dRFromAxisAndAngle(r, 0, 0, 1, b.yaw_rad);
+      dGeomSetRotation(g, r);
+      dGeomSetData(g, ground);
+    }
+    const HeightGrid& grid = terrain.grid;
+    if (grid.nx >= 2 && grid.ny >= 2) {
+      // ODE's heightfield is Y-up, centred on its position, sample (ix, iz) at local
+      // (ix·dx − W/2, h, iz·dz − D/2). Turning it +90° about X puts heights along world +Z and
+      // local z along world −Y, so local row iz is our row ny − 1 − iz.
+      std::vector<double> samples(grid.z_m.size());
+      for (int iz = 0; iz < grid.ny; ++iz) {
+        const auto src = grid.z_m.begin() + static_cast<std::ptrdiff_t>(grid.ny - 1 - iz) * grid.nx;
+        std::copy(src, src + grid.nx, samples.begin() + static_cast<std::ptrdiff_t>(iz) * grid.nx);
+      }
+      const auto [lo, hi] = std::minmax_element(grid.z_m.begin(), grid.z_m.end());
+      heightfield = dGeomHeightfieldDataCreate();
+      dGeomHeightfieldDataBuildDouble(heightfield, samples.data(), 1, grid.Width(), grid.Depth(),
+                                      grid.nx, grid.ny, 1.0, 0.0, 1.0, 0);
+      dGeomHeightfieldDataSetBounds(heightfield, *lo, *hi);
+      dGeomID g = dCreateHeightfield(env_space, heightfield, 1);
+      dGeomSetPosition(g, grid.x0_m + 0.5 * grid.Width(), grid.y0_m + 0.5 * grid.Depth(), 0.0);
+      dMatrix3 r;
+      dRFromAxisAndAngle(r, 1, 0, 0, 0.5 * std::numbers::pi);
+      dGeomSetRotation(g, r);
+      dGeomSetData(g, field);
+    }
   }
 
   // Moves every body to the initial pose, keeping the hinge zeros recorded above.
@@ -225,6 +300,12 @@ struct HexapodWorld::Impl {
   }
 
   static void NearCallback(void* data, dGeomID a, dGeomID b) {
+    // The robot's space arrives here as one geom whose bounding box overlaps an environment
+    // geom: descend into it.
+    if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
+      dSpaceCollide2(a, b, data, &Impl::NearCallback);
+      return;
+    }
     static_cast<Impl*>(data)->Collide(a, b);
   }
 
@@ -232,16 +313,19 @@ struct HexapodWorld::Impl {
     const auto* ta = static_cast<const GeomTag*>(dGeomGetData(a));
     const auto* tb = static_cast<const GeomTag*>(dGeomGetData(b));
     if (ta == nullptr || tb == nullptr) return;
-    // Robot–robot pairs overlap at every joint by construction; ground–ground pairs never move.
+    // Only robot–environment pairs come here (separate spaces); keep the guard anyway: robot
+    // segments overlap at every joint by construction and ground geoms never move.
     if (ta->IsRobot() == tb->IsRobot()) return;
     if (!ta->IsRobot()) {
       std::swap(a, b);
       std::swap(ta, tb);
     }
+    if (ta->part == GeomTag::Part::kBody && ta->disc_stand_in != tb->heightfield) return;
     const int max = std::min<int>(config.contact.max_contacts, static_cast<int>(scratch.size()));
     const int n = dCollide(a, b, max, &scratch[0].geom, sizeof(dContact));
     for (int i = 0; i < n; ++i) {
       dContact& c = scratch[i];
+      if (ta->disc_stand_in && !KeepStandInContact(ToEigen(c.geom.pos))) continue;
       c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
       if (config.contact.bounce > 0.0) c.surface.mode |= dContactBounce;
       c.surface.mu = config.contact.mu;
@@ -263,15 +347,26 @@ struct HexapodWorld::Impl {
     }
   }
 
+  bool KeepStandInContact(const Vector3d& p) {
+    for (int i = 0; i < stand_in_count; ++i) {
+      if ((stand_in_points[i] - p).squaredNorm() < 1e-6) return false;  // within 1 mm
+    }
+    if (stand_in_count == kMaxStandInContacts) return false;
+    stand_in_points[stand_in_count++] = p;
+    return true;
+  }
+
   void Step() {
     for (int j = 0; j < kJointCount; ++j) {
       dJointAddHingeTorque(hinges[j], torques[j]);
       applied[j] = torques[j];
     }
     feedback_count = 0;
+    stand_in_count = 0;
     body_touch = false;
     dJointGroupEmpty(contacts);
-    dSpaceCollide(space, this, &Impl::NearCallback);
+    dSpaceCollide2(reinterpret_cast<dGeomID>(space), reinterpret_cast<dGeomID>(env_space), this,
+                   &Impl::NearCallback);
     if (config.solver == Solver::kStep) {
       dWorldStep(world, config.dt_s);
     } else {
@@ -282,15 +377,21 @@ struct HexapodWorld::Impl {
 };
 
 HexapodWorld::HexapodWorld(const RobotSpec& robot, const PhysicsConfig& config,
-                           const InitialPose& pose)
+                           const InitialPose& pose, const TerrainSpec& terrain)
     : impl_(std::make_unique<Impl>()) {
   robot.Validate();
   config.Validate();
+  impl_->terrain = GenerateTerrain(terrain);  // validates it
   EnsureOdeForThisThread();
   impl_->robot = robot;
   impl_->config = config;
-  // QuickStep reorders constraints with ODE's process-global RNG: seed it per world.
-  dRandSetSeed(config.seed);
+  {
+    // QuickStep reorders constraints with ODE's process-global RNG: seed it per world. Worlds
+    // built on several threads at once must not write it at the same time.
+    static std::mutex rng_mutex;
+    const std::lock_guard lock(rng_mutex);
+    dRandSetSeed(config.seed);
+  }
   impl_->Build(pose);
 }
 
@@ -304,6 +405,7 @@ void HexapodWorld::Step() { impl_->Step(); }
 
 const RobotSpec& HexapodWorld::robot() const { return impl_->robot; }
 const PhysicsConfig& HexapodWorld::config() const { return impl_->config; }
+const TerrainGeometry& HexapodWorld::terrain() const { return impl_->terrain; }
 
 void HexapodWorld::ReadSensors(SensorFrame& out) const {
   const Impl& w = *impl_;

@@ -1,5 +1,6 @@
 #pragma once
-// The ODE world with ground and the hexapod in it: the only place that touches ODE.
+// The ODE world with its ground (plane or terrain) and the hexapod in it: the only place that
+// touches ODE.
 
 #include <array>
 #include <memory>
@@ -7,6 +8,7 @@
 #include "sim/model/robot_spec.hpp"
 #include "sim/physics/physics_config.hpp"
 #include "sim/physics/sensors.hpp"
+#include "sim/physics/terrain.hpp"
 
 namespace hexapod {
 
@@ -15,7 +17,7 @@ struct InitialPose {
   Eigen::Vector3d body_position{0.0, 0.0, 0.3};
   std::array<LegAngles, kLegCount> legs{};
   /// When set, body_position.z() is replaced by the height at which the lowest robot point
-  /// rests just on the ground.
+  /// rests just on z = 0 (terrain keeps its start zone around the origin at z = 0).
   bool rest_on_ground = true;
 };
 
@@ -23,11 +25,16 @@ struct InitialPose {
 /// Every constructor of HexapodWorld calls it; call it yourself before any other ODE use.
 void EnsureOdeForThisThread();
 
-/// An ODE world holding the ground plane and one hexapod driven by hinge torques only.
-/// Owned and used by one thread at a time. Joint zeros are the reference pose of SPEC §2.
+/// An ODE world holding the ground (the plane z = 0, or terrain) and one hexapod driven by hinge
+/// torques only. Owned and used by one thread at a time. Joint zeros are the reference pose of
+/// SPEC §2. The environment's geoms sit in their own space, the robot's in another; only
+/// robot–environment pairs are collided. Every environment geom is "ground": the body disc
+/// touching any of them is body_ground_contact, a tibia touching any gives foot force.
 class HexapodWorld {
  public:
-  HexapodWorld(const RobotSpec& robot, const PhysicsConfig& config, const InitialPose& pose);
+  /// Throws std::invalid_argument naming the first bad field of robot, config or terrain.
+  HexapodWorld(const RobotSpec& robot, const PhysicsConfig& config, const InitialPose& pose,
+               const TerrainSpec& terrain = {});
   ~HexapodWorld();
   HexapodWorld(const HexapodWorld&) = delete;
   HexapodWorld& operator=(const HexapodWorld&) = delete;
@@ -41,6 +48,8 @@ class HexapodWorld {
 
   const RobotSpec& robot() const;
   const PhysicsConfig& config() const;
+  /// The generated terrain this world was built with (boxes, height samples).
+  const TerrainGeometry& terrain() const;
 
  private:
   struct Impl;
