@@ -4,6 +4,7 @@
 #include <exception>
 #include <string>
 
+#include "api/lcnn_codec.hpp"
 #include "server/cli/command.hpp"
 #include "server/version.hpp"
 
@@ -13,7 +14,10 @@ int main(int argc, char** argv) {
   app.set_version_flag(
       "--version", std::string("hexapod ") + hexapod::kVersion + " (" + hexapod::kGitHash + ")");
   app.require_subcommand(1);
-  const Command commands[] = {AddSimulateCommand(app), AddSweepCommand(app),
+  hexapod::api::RegisterLcnnControllerKind();  // "lcnn:MODEL.json" for --joint
+  const Command commands[] = {AddSimulateCommand(app),     AddRecordCommand(app),
+                              AddTrainCommand(app),        AddStudyCommand(app),
+                              AddCompareCommand(app),      AddSweepCommand(app),
                               AddStepResponseCommand(app), AddTerrainSuiteCommand(app),
                               AddBenchCommand(app)};
   try {

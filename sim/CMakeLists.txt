@@ -10,20 +10,27 @@ add_library(hexapod_physics physics/hexapod_world.cpp physics/limb_rig.cpp physi
 target_link_libraries(hexapod_physics PUBLIC hexapod_model PRIVATE PkgConfig::ODE)
 hexapod_target_defaults(hexapod_physics)
 
-add_library(hexapod_control control/pid.cpp control/controller_set.cpp)
-target_link_libraries(hexapod_control PUBLIC hexapod_model)
+# The network and its training: pure math on Eigen, below control (the LCNN controller runs it).
+add_library(hexapod_learn learn/lcnn.cpp learn/trainer.cpp)
+target_link_libraries(hexapod_learn PUBLIC hexapod_model Eigen3::Eigen)
+hexapod_target_defaults(hexapod_learn)
+
+add_library(hexapod_control control/pid.cpp control/controller_set.cpp control/lcnn_controller.cpp)
+target_link_libraries(hexapod_control PUBLIC hexapod_model hexapod_learn)
 hexapod_target_defaults(hexapod_control)
 
 add_library(hexapod_gait gait/tripod_gait.cpp)
 target_link_libraries(hexapod_gait PUBLIC hexapod_model hexapod_physics)
 hexapod_target_defaults(hexapod_gait)
 
-add_library(hexapod_engine engine/simulation.cpp engine/recorder.cpp engine/metrics.cpp)
+add_library(hexapod_engine engine/simulation.cpp engine/recorder.cpp engine/metrics.cpp
+                           engine/training_data.cpp)
 target_link_libraries(hexapod_engine PUBLIC hexapod_physics hexapod_control hexapod_gait)
 hexapod_target_defaults(hexapod_engine)
 
 # Job runners: pure functions of their spec (and seed), with progress callbacks and cancellation.
 add_library(hexapod_experiments experiments/limb_experiments.cpp experiments/terrain_suite.cpp
+                                experiments/walk_comparison.cpp
                                 experiments/parallel.cpp)
 target_link_libraries(hexapod_experiments PUBLIC hexapod_engine Threads::Threads)
 hexapod_target_defaults(hexapod_experiments)

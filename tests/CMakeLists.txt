@@ -15,6 +15,11 @@ add_executable(hexapod_tests
   experiments/terrain_suite_test.cpp
   cli/ranges_test.cpp
   cli/terrain_spec_test.cpp
+  learn/lcnn_test.cpp
+  api/lcnn_codec_test.cpp
+  experiments/walk_comparison_test.cpp
+  sim/training_data_test.cpp
+  learn/trainer_test.cpp
   api/json_codec_test.cpp
   cli/joint_specs_test.cpp
   layering_test.cpp

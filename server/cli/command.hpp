@@ -22,5 +22,9 @@ Command AddBenchCommand(CLI::App& root);
 Command AddSweepCommand(CLI::App& root);
 Command AddStepResponseCommand(CLI::App& root);
 Command AddTerrainSuiteCommand(CLI::App& root);
+Command AddRecordCommand(CLI::App& root);
+Command AddTrainCommand(CLI::App& root);
+Command AddStudyCommand(CLI::App& root);
+Command AddCompareCommand(CLI::App& root);
 
 }  // namespace hexapod::cli

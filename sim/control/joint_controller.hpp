@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "sim/model/robot_spec.hpp"
+#include "sim/physics/sensors.hpp"
 
 namespace hexapod {
 
@@ -22,6 +23,10 @@ struct JointInput {
 
   double Angle() const { return leg_angle[static_cast<int>(kind)]; }
 };
+
+/// The leg-level part of the input of every joint of `leg` (angles, rates, foot force, dt) from a
+/// step's sensors; the caller sets kind and target.
+JointInput LegInput(const SensorFrame& sensors, int leg, double dt_s);
 
 /// Maps a JointInput to a torque. Implementations are pure computations over their own state:
 /// no I/O, no allocation and no exceptions in Update().

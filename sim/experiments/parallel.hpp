@@ -2,17 +2,12 @@
 // Deterministic parallel loops for batch jobs: item i's result depends only on i, never on which
 // worker ran it or when, so any worker count gives the same output in the same order.
 
-#include <atomic>
 #include <cstddef>
 #include <functional>
 
+#include "sim/model/progress.hpp"
+
 namespace hexapod {
-
-/// Called from the calling thread only, about every 100 ms and once at the end: items done, total.
-using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
-
-/// A flag a caller may set from any thread; loops stop taking new items once it is set.
-using CancelToken = std::atomic<bool>;
 
 /// Runs body(i) for i in [0, count) on `workers` threads (0: one per hardware thread), each
 /// thread set up for ODE. Items are handed out in index order. The first exception thrown by a

@@ -151,6 +151,59 @@ run step-response --kp -6 --csv bad.csv
 check "step-response with a negative gain exits 2" test "$rc" -eq 2
 check "step-response names the bad gain" grep -q "kp" err.txt
 
+# --- LCNN: record, train, walk with it, compare, study -------------------------------------------
+run record --seconds 3 --out rec.csv
+check "record exits 0" test "$rc" -eq 0
+check "record writes 600 rows" test "$(rows rec.csv)" -eq 600
+check "record columns: t_s, then 10 per joint" python3 -c '
+import sys
+h = open("rec.csv").readline().strip().split(",")
+want = ["t_s"] + ["leg%d_%s_%s" % (l, j, c) for l in range(6) for j in ("hip1", "hip2", "knee")
+                  for c in ["in%d" % i for i in range(9)] + ["torque_nm"]]
+sys.exit(h != want)'
+run train --data rec.csv --joint leg1.hip1 --clusters 4 --epochs 30 --out m.json --json t.json \
+  --picture t.png
+check "train exits 0" test "$rc" -eq 0
+check "train writes a model, its curve and a picture" test -s m.json -a -s m.curve.csv -a -s t.png
+check "train summary has train_mse and test_mse" python3 -c '
+import json, sys
+d = json.load(open("t.json"))
+sys.exit(not (d["train_mse"] >= 0 and d["test_mse"] >= 0))'
+check "model provenance records the data hash" python3 -c '
+import hashlib, json, sys
+m = json.load(open("m.json"))
+sys.exit(m["provenance"]["data_sha256"] != hashlib.sha256(open("rec.csv", "rb").read()).hexdigest())'
+check "training curve has one row per epoch" test "$(rows m.curve.csv)" -eq 30
+run simulate --seconds 2 --joint leg1.hip1=lcnn:m.json
+check "simulate with an LCNN joint runs (exit 0, or 3 if it blows up)" test "$rc" -eq 0 -o "$rc" -eq 3
+run compare --joint leg1.hip1=lcnn:m.json --seconds 2 --json cmp.json
+check "compare exits 0" test "$rc" -eq 0
+check "compare reports angle, torque and foot Fz for the joint" python3 -c '
+import json, sys
+d = json.load(open("cmp.json"))
+j = d["joints"]["leg1.hip1"]
+sys.exit(any(k not in j[s] for s in ("angle", "torque", "foot_fz")
+             for k in ("correlation", "rms_difference", "phase_lag_s"))
+         or "distance_m" not in d["baseline"] or "distance_m" not in d["swapped"])'
+run study clusters --data rec.csv --joint leg1.hip1 --clusters 2,4 --seeds 2 --train-rows 200 \
+  --epochs 10 --json st.json
+check "study clusters exits 0" test "$rc" -eq 0
+check "study clusters gives mean and std per setting" python3 -c '
+import json, sys
+r = json.load(open("st.json"))["results"]
+sys.exit([x["clusters"] for x in r] != [2, 4] or any(
+    k not in x for x in r for k in ("train_mse_mean", "train_mse_std", "test_mse_mean", "test_mse_std")))'
+printf '{"format": "hexapod-lcnn-model", "version": 1,' >corrupt.json
+run simulate --seconds 1 --joint leg1.hip1=lcnn:corrupt.json
+check "a corrupt model file exits 2" test "$rc" -eq 2
+check "a corrupt model file is named" grep -q "corrupt.json" err.txt
+run train --data missing.csv --joint leg1.hip1 --out x.json
+check "train on a missing file exits 2" test "$rc" -eq 2
+run train --data rec.csv --joint leg1.ankle --out x.json
+check "train on an unknown joint exits 2" test "$rc" -eq 2
+run study trainsize --data rec.csv --sizes 100000 --seeds 1 --epochs 1
+check "study with more rows than the data exits 2" test "$rc" -eq 2
+
 # --- bad input: exit 2, a message naming the problem, no output -----------------------------------
 echo 'this is not json' >not_json.json
 echo '{"stance_strat": [20, 20, 20]}' >unknown_key.json
@@ -178,5 +231,52 @@ bad "gait file with an unknown key" 'stance_strat' --seconds 1 --gait unknown_ke
 bad "gait file with a non-numeric angle" 'stance_start\.hip1_deg' \
   --seconds 1 --gait not_number.json
 bad "gait file that does not exist" 'missing\.json' --seconds 1 --gait missing.json
+
+# --- terrain ---------------------------------------------------------------------------------------
+run simulate --seconds 3 --terrain boxes:height=0.03,seed=4 --metrics terrain.json
+check "simulate --terrain boxes exits 0" test "$rc" -eq 0
+check "simulate --terrain prints the metrics table" grep -q 'Gait metrics' out.txt
+check "the terrain is in the run record" python3 -c '
+import json, sys
+sys.exit(json.load(open("terrain.json"))["run"]["terrain"] != "boxes:height=0.03,seed=4,density=2,size=0.2")'
+run simulate --seconds 1 --terrain heightfield:height=0.03,seed=4
+check "simulate --terrain heightfield exits 0" test "$rc" -eq 0
+run simulate --seconds 1 --terrain slope:deg=-5
+check "simulate --terrain slope exits 0" test "$rc" -eq 0
+bad "unknown terrain kind" "unknown kind 'hills'" --seconds 1 --terrain hills:height=0.03
+bad "negative terrain height" 'height must be positive' --seconds 1 --terrain boxes:height=-0.01
+bad "unknown terrain key" "unknown key 'hieght'" --seconds 1 --terrain boxes:hieght=0.03
+bad "too steep a slope" 'slope deg' --seconds 1 --terrain slope:deg=40
+
+run terrain-suite --heights 0,0.02 --seeds 2 --seconds 3 --workers 2 --json s.json
+check "terrain-suite exits 0" test "$rc" -eq 0
+check "terrain-suite prints its table" grep -Eq '^ +0\.020 +2 ' out.txt
+check "terrain-suite writes the documented keys" python3 -c '
+import json, sys
+d = json.load(open("s.json"))
+top = "kind terrain heights_m seeds first_seed seconds pass_fraction flat flat_distance_m pass_distance_m summary walks run".split()
+summary = "height_m walks passed falls pass_rate median_speed_m_per_min median_heading_change_deg median_abs_heading_change_deg".split()
+walk = "height_m seed passed fell fall_time_s diverged divergence distance_m speed_m_per_min heading_change_deg lateral_drift_m_per_m max_tilt_deg min_body_height_m mean_body_height_m cycle_period_s".split()
+missing = [k for k in top if k not in d]
+missing += ["summary." + k for s in d["summary"] for k in summary if k not in s]
+missing += ["walks." + k for w in d["walks"] + [d["flat"]] for k in walk if k not in w]
+if missing: sys.exit("missing keys: %s" % sorted(set(missing)))
+if [s["height_m"] for s in d["summary"]] != [0, 0.02]: sys.exit("summary heights")
+if len(d["walks"]) != 4: sys.exit("expected 4 walks, got %d" % len(d["walks"]))'
+check "no .partial file after the suite" test ! -e s.json.partial
+# bad_suite NAME PATTERN ARGS...: `terrain-suite ARGS` must exit 2, name the problem, write nothing.
+bad_suite() {
+  local name=$1 pattern=$2
+  shift 2
+  rm -f bad.json bad.json.partial
+  run terrain-suite --seeds 1 --seconds 1 --json bad.json "$@"
+  check "$name: exits 2" test "$rc" -eq 2
+  check "$name: stderr names the problem ($pattern)" grep -Eq -- "$pattern" err.txt
+  check "$name: writes no output file" test ! -e bad.json -a ! -e bad.json.partial
+}
+bad_suite "negative suite height" 'heights.*negative' --heights 0,-0.01
+bad_suite "empty suite heights" 'heights' --heights ''
+bad_suite "non-numeric suite height" "'x' is not a number" --heights 0,x
+bad_suite "too tall suite height" 'height must be in' --heights 2
 
 echo "$passed passed, 0 failed"

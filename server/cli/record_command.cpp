@@ -1,0 +1,69 @@
+// `hexapod record`: a PID walk recorded as LCNN training data (inputs and torque per joint).
+
+#include <cstdio>
+#include <memory>
+
+#include "server/cli/command.hpp"
+#include "server/cli/output_file.hpp"
+#include "server/cli/progress.hpp"
+#include "sim/engine/training_data.hpp"
+
+namespace hexapod::cli {
+namespace {
+
+struct RecordOptions {
+  double seconds = 20.0;
+  std::uint32_t seed = 1;
+  std::string preset = "default";
+  std::string out;
+};
+
+int RunRecord(const RecordOptions& o) {
+  Scenario scenario;
+  scenario.preset = o.preset;
+  scenario.physics.seed = o.seed;
+  std::unique_ptr<Simulation> sim;
+  std::unique_ptr<PendingFile> file;
+  try {
+    sim = std::make_unique<Simulation>(scenario);
+    file = std::make_unique<PendingFile>(o.out);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "hexapod record: %s\n", e.what());
+    return kExitBadInput;
+  }
+  TrainingDataRecorder recorder(file->stream());
+  const auto steps = static_cast<std::int64_t>(std::llround(o.seconds / scenario.physics.dt_s));
+  ProgressBar bar("record", o.seconds, "s");
+  while (sim->steps() < steps && recorder.StepAndRecord(*sim)) bar.Update(sim->time_s());
+  bar.Finish();
+  recorder.Flush();
+  if (const auto& d = sim->divergence()) {
+    std::fprintf(stderr, "hexapod record: diverged at t = %.3f s: %s; partial data in %s\n",
+                 d->t_s, d->reason.c_str(), file->partial_path().c_str());
+    return kExitDiverged;
+  }
+  file->Commit();
+  std::printf("%lld rows (%g s at %g s per step, preset %s) -> %s\n",
+              static_cast<long long>(recorder.rows()), o.seconds, scenario.physics.dt_s,
+              o.preset.c_str(), o.out.c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+Command AddRecordCommand(CLI::App& root) {
+  auto o = std::make_shared<RecordOptions>();
+  CLI::App* app = root.add_subcommand(
+      "record", "Record a PID walk as LCNN training data: every joint's inputs and torque");
+  app->add_option("--seconds", o->seconds, "Simulated duration")
+      ->capture_default_str()
+      ->check(CLI::Range(0.005, 3600.0));
+  app->add_option("--seed", o->seed, "Seed of the run")->capture_default_str();
+  app->add_option("--preset", o->preset, "PID gain preset")
+      ->capture_default_str()
+      ->check(CLI::IsMember(PresetNames()));
+  app->add_option("--out", o->out, "CSV (columns in docs/data.md)")->required();
+  return {app, [o] { return RunRecord(*o); }};
+}
+
+}  // namespace hexapod::cli

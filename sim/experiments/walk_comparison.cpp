@@ -1,0 +1,119 @@
+#include "sim/experiments/walk_comparison.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hexapod {
+namespace {
+
+double Mean(const double* x, std::size_t n) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < n; ++i) s += x[i];
+  return n ? s / static_cast<double>(n) : 0.0;
+}
+
+double Correlation(const double* a, const double* b, std::size_t n) {
+  const double ma = Mean(a, n), mb = Mean(b, n);
+  double sab = 0.0, saa = 0.0, sbb = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return saa > 0.0 && sbb > 0.0 ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+struct Trace {
+  std::vector<double> angle, torque, fz;
+};
+
+// Steps one run, keeping the traces of the joints of interest and the metrics.
+GaitMetrics Run(Simulation& sim, double seconds, const std::vector<int>& joints,
+                std::map<int, Trace>& traces) {
+  MetricsAccumulator metrics(
+      MetricsOptions{.fall_arm_clear_s = sim.scenario().start == StartPose::kLying ? 0.5 : 0.0});
+  const auto steps = static_cast<std::int64_t>(std::llround(seconds / sim.scenario().physics.dt_s));
+  metrics.Reserve(static_cast<std::size_t>(steps) + 1);
+  for (int j : joints) {
+    traces[j].angle.reserve(static_cast<std::size_t>(steps));
+    traces[j].torque.reserve(static_cast<std::size_t>(steps));
+    traces[j].fz.reserve(static_cast<std::size_t>(steps));
+  }
+  metrics.Add(sim.Sample());
+  while (sim.steps() < steps && sim.Step()) {
+    metrics.Add(sim.Sample());
+    for (int j : joints) {
+      Trace& t = traces[j];
+      t.angle.push_back(RadToDeg(sim.sensors().angle[j]));
+      t.torque.push_back(sim.sensors().applied_torque[j]);
+      t.fz.push_back(sim.sensors().foot_force[LegOf(j)].z());
+    }
+  }
+  return metrics.Compute();
+}
+
+}  // namespace
+
+SeriesComparison CompareSeries(const std::vector<double>& a, const std::vector<double>& b,
+                               double dt_s, double max_lag_s) {
+  SeriesComparison c;
+  const std::size_t n = std::min(a.size(), b.size());
+  if (n < 2) return c;
+  c.correlation = Correlation(a.data(), b.data(), n);
+  double ss = 0.0;
+  for (std::size_t i = 0; i < n; ++i) ss += (a[i] - b[i]) * (a[i] - b[i]);
+  c.rms_difference = std::sqrt(ss / static_cast<double>(n));
+  // Best lag: b[i + lag] against a[i], searched outwards from 0 so that a periodic signal's
+  // equally good lags a whole cycle away never win over the nearest one.
+  const auto max_lag = static_cast<long>(std::min(max_lag_s / dt_s, n / 2.0));
+  double best = Correlation(a.data(), b.data(), n);
+  for (long step = 1; step <= max_lag; ++step) {
+    for (long lag : {step, -step}) {
+      const std::size_t shift = static_cast<std::size_t>(step);
+      const double* pa = lag > 0 ? a.data() : a.data() + shift;
+      const double* pb = lag > 0 ? b.data() + shift : b.data();
+      const double r = Correlation(pa, pb, n - shift);
+      if (r > best + 1e-12) {
+        best = r;
+        c.phase_lag_s = static_cast<double>(lag) * dt_s;
+      }
+    }
+  }
+  return c;
+}
+
+WalkComparison CompareWalks(const Scenario& scenario, double seconds,
+                            const std::vector<std::pair<int, const JointController*>>& swaps) {
+  std::vector<int> joints;
+  for (const auto& [j, _] : swaps) {
+    if (std::find(joints.begin(), joints.end(), j) == joints.end()) joints.push_back(j);
+  }
+  WalkComparison out;
+  out.dt_s = scenario.physics.dt_s;
+  std::map<int, Trace> base, swapped;
+  {
+    Simulation sim(scenario);
+    out.baseline = Run(sim, seconds, joints, base);
+  }
+  {
+    Simulation sim(scenario);
+    for (const auto& [j, controller] : swaps) sim.controllers().RequestSwap(j, controller->Clone());
+    out.swapped = Run(sim, seconds, joints, swapped);
+    out.swapped_divergence = sim.divergence();
+  }
+  for (int j : joints) {
+    JointComparison& c = out.joints[j];
+    c.angle = CompareSeries(base[j].angle, swapped[j].angle, out.dt_s);
+    c.torque = CompareSeries(base[j].torque, swapped[j].torque, out.dt_s);
+    c.foot_fz = CompareSeries(base[j].fz, swapped[j].fz, out.dt_s);
+    c.baseline_angle_deg = std::move(base[j].angle);
+    c.swapped_angle_deg = std::move(swapped[j].angle);
+    c.baseline_torque_nm = std::move(base[j].torque);
+    c.swapped_torque_nm = std::move(swapped[j].torque);
+    c.baseline_fz_n = std::move(base[j].fz);
+    c.swapped_fz_n = std::move(swapped[j].fz);
+  }
+  return out;
+}
+
+}  // namespace hexapod
