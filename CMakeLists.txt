@@ -29,7 +29,9 @@ find_package(OpenSSL REQUIRED)
 # Warnings and sanitizers, applied per target.
 function(hexapod_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                                           -Wold-style-cast -Wconversion -Wno-sign-conversion)
+                                           -Wold-style-cast -Wconversion -Wno-sign-conversion
+                                           # aggregates rely on default member initialisers
+                                           -Wno-missing-field-initializers)
   if(HEXAPOD_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -44,7 +44,8 @@ CsvTable ReadNumericCsv(const std::string& path) {
       const auto r = std::from_chars(p, end, v);
       if (r.ec != std::errc() || col >= width) {
         throw std::invalid_argument(path + ":" + std::to_string(line_no) + ": column " +
-                                    std::to_string(col + 1) + " is not a number or the row is too long");
+                                    std::to_string(col + 1) +
+                                    " is not a number or the row is too long");
       }
       cells.push_back(v);
       ++col;
@@ -78,6 +79,25 @@ Dataset JointDataset(const CsvTable& table, int joint, int inputs) {
   }
   d.y = table.values.col(table.Column(prefix + "_torque_nm"));
   return d;
+}
+
+Dataset JointDataset(const std::vector<CsvTable>& tables, int joint, int inputs) {
+  std::vector<Dataset> parts;
+  Eigen::Index rows = 0;
+  for (const auto& t : tables) {
+    parts.push_back(JointDataset(t, joint, inputs));
+    rows += parts.back().x.rows();
+  }
+  Dataset all;
+  all.x.resize(rows, inputs);
+  all.y.resize(rows);
+  Eigen::Index at = 0;
+  for (const auto& p : parts) {
+    all.x.middleRows(at, p.x.rows()) = p.x;
+    all.y.segment(at, p.y.size()) = p.y;
+    at += p.x.rows();
+  }
+  return all;
 }
 
 std::string Sha256OfFile(const std::string& path) {

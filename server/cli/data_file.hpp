@@ -1,10 +1,9 @@
 #pragma once
 // Numeric CSV tables (the recordings `hexapod record` writes) and file digests.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "sim/learn/trainer.hpp"
 
@@ -25,6 +24,8 @@ CsvTable ReadNumericCsv(const std::string& path);
 /// One joint's LCNN training set from a `hexapod record` table: inputs in0 … in{inputs−1} and
 /// the torque. Throws std::invalid_argument when a column is missing.
 Dataset JointDataset(const CsvTable& table, int joint, int inputs);
+/// The same over several tables, their rows one after the other.
+Dataset JointDataset(const std::vector<CsvTable>& tables, int joint, int inputs);
 
 /// SHA-256 of a file's bytes, lower-case hex; throws std::runtime_error when unreadable.
 std::string Sha256OfFile(const std::string& path);

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "server/cli/command.hpp"
+#include "server/cli/joint_specs.hpp"
 #include "server/cli/output_file.hpp"
 #include "server/cli/progress.hpp"
 #include "sim/engine/training_data.hpp"
@@ -15,6 +16,7 @@ struct RecordOptions {
   double seconds = 20.0;
   std::uint32_t seed = 1;
   std::string preset = "default";
+  std::vector<std::string> drive;
   std::string out;
 };
 
@@ -26,20 +28,27 @@ int RunRecord(const RecordOptions& o) {
   std::unique_ptr<PendingFile> file;
   try {
     sim = std::make_unique<Simulation>(scenario);
+    std::vector<JointAssignment> assignments;
+    for (const auto& d : o.drive) assignments.push_back(ParseJointAssignment(d));
+    ApplyJointAssignments(assignments, sim->controllers());
     file = std::make_unique<PendingFile>(o.out);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "hexapod record: %s\n", e.what());
     return kExitBadInput;
   }
-  TrainingDataRecorder recorder(file->stream());
+  // With --drive, the torques recorded are the preset PIDs' answers to the states the driven
+  // walk visits (DAgger): what a learnt controller needs to recover from its own mistakes.
+  TrainingDataRecorder recorder =
+      o.drive.empty() ? TrainingDataRecorder(file->stream())
+                      : TrainingDataRecorder(file->stream(), ControllerSet(PresetGains(o.preset)));
   const auto steps = static_cast<std::int64_t>(std::llround(o.seconds / scenario.physics.dt_s));
   ProgressBar bar("record", o.seconds, "s");
   while (sim->steps() < steps && recorder.StepAndRecord(*sim)) bar.Update(sim->time_s());
   bar.Finish();
   recorder.Flush();
   if (const auto& d = sim->divergence()) {
-    std::fprintf(stderr, "hexapod record: diverged at t = %.3f s: %s; partial data in %s\n",
-                 d->t_s, d->reason.c_str(), file->partial_path().c_str());
+    std::fprintf(stderr, "hexapod record: diverged at t = %.3f s: %s; partial data in %s\n", d->t_s,
+                 d->reason.c_str(), file->partial_path().c_str());
     return kExitDiverged;
   }
   file->Commit();
@@ -62,6 +71,10 @@ Command AddRecordCommand(CLI::App& root) {
   app->add_option("--preset", o->preset, "PID gain preset")
       ->capture_default_str()
       ->check(CLI::IsMember(PresetNames()));
+  app->add_option("--drive", o->drive,
+                  "Drive joints with other controllers (e.g. leg1.hip1=lcnn:m.json) while the "
+                  "preset's PIDs label every row")
+      ->type_name("JOINT=KIND:ARGS");
   app->add_option("--out", o->out, "CSV (columns in docs/data.md)")->required();
   return {app, [o] { return RunRecord(*o); }};
 }

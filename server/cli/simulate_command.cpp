@@ -9,6 +9,7 @@
 #include "api/json_codec.hpp"
 #include "server/cli/command.hpp"
 #include "server/cli/joint_specs.hpp"
+#include "server/cli/output_file.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/terrain_spec.hpp"
 #include "server/version.hpp"
@@ -34,27 +35,6 @@ struct SimulateOptions {
   std::string csv;
   std::string metrics;
   int every = 1;
-};
-
-/// A file written under NAME.partial and renamed to NAME only once complete, so a reader never
-/// mistakes an interrupted output for a finished one.
-class PendingFile {
- public:
-  explicit PendingFile(std::string path) : path_(std::move(path)), partial_(path_ + ".partial") {
-    stream_.open(partial_, std::ios::binary | std::ios::trunc);
-    if (!stream_) throw std::invalid_argument("cannot write '" + partial_ + "'");
-  }
-  std::ostream& stream() { return stream_; }
-  void Commit() {
-    stream_.close();
-    std::filesystem::rename(partial_, path_);
-  }
-  const std::string& partial_path() const { return partial_; }
-
- private:
-  std::string path_;
-  std::string partial_;
-  std::ofstream stream_;
 };
 
 Scenario BuildScenario(const SimulateOptions& o) {

@@ -90,7 +90,9 @@ void DrawPicture(const std::string& path, const TerrainSuiteSpec& spec,
       {{"walks that did not fall and kept half the flat distance",
         kind + " height (m)",
         "pass rate",
-        {pass}},
+        {pass},
+        false,
+        std::pair{0.0, 1.05}},
        {"median speed over the whole walk", kind + " height (m)", "speed (m/min)", {speed}}});
 }
 

@@ -19,7 +19,7 @@ namespace hexapod::cli {
 namespace {
 
 struct TrainOptions {
-  std::string data;
+  std::vector<std::string> data;
   std::string joint;
   int clusters = 16;
   int epochs = 5000;
@@ -59,7 +59,8 @@ void DrawJoint(const std::string& path, const JointJob& job) {
       test.y.push_back(job.result.test_curve[e]);
     }
   }
-  plot::Series scatter{"test rows", {}, {}, "points pt 7 ps 0.4"}, diagonal{"predicted = PID", {}, {}};
+  plot::Series scatter{"test rows", {}, {}, "points pt 7 ps 0.4"},
+      diagonal{"predicted = PID", {}, {}};
   const Dataset& t = job.split.test.rows() > 0 ? job.split.test : job.split.train;
   double lo = 0.0, hi = 0.0;
   for (Eigen::Index i = 0; i < t.x.rows(); ++i) {
@@ -73,8 +74,10 @@ void DrawJoint(const std::string& path, const JointJob& job) {
   diagonal.y = {lo, hi};
   plot::WriteLinePlots(path, "LCNN for " + JointName(job.joint),
                        {{"training curve", "epoch", "MSE (N m)^2", {train, test}, true},
-                        {"test set: predicted vs PID torque", "PID torque (N m)",
-                         "LCNN torque (N m)", {scatter, diagonal}}});
+                        {"test set: predicted vs PID torque",
+                         "PID torque (N m)",
+                         "LCNN torque (N m)",
+                         {scatter, diagonal}}});
 }
 
 void DrawSummary(const std::string& path, const std::vector<JointJob>& jobs) {
@@ -91,8 +94,8 @@ void DrawSummary(const std::string& path, const std::vector<JointJob>& jobs) {
 
 int RunTrain(const TrainOptions& o) {
   std::vector<JointJob> jobs;
-  CsvTable table;
-  std::string sha;
+  std::vector<CsvTable> tables;
+  std::string sha;  // one digest per data file, comma-separated
   TrainConfig config;
   const bool all = o.joint == "all";
   try {
@@ -105,18 +108,20 @@ int RunTrain(const TrainOptions& o) {
       throw std::invalid_argument("--test-fraction must be in [0, 1)");
     }
     const std::vector<int> joints = ParseJointSelector(o.joint);
-    table = ReadNumericCsv(o.data);
-    sha = Sha256OfFile(o.data);
+    for (const auto& path : o.data) {
+      tables.push_back(ReadNumericCsv(path));
+      sha += (sha.empty() ? "" : ",") + Sha256OfFile(path);
+    }
     if (all || joints.size() > 1) std::filesystem::create_directories(o.out);
     for (int j : joints) {
       JointJob job;
       job.joint = j;
-      const std::string stem =
-          joints.size() > 1 ? (std::filesystem::path(o.out) / JointName(j)).string()
-                            : std::filesystem::path(o.out).replace_extension().string();
+      const std::string stem = joints.size() > 1
+                                   ? (std::filesystem::path(o.out) / JointName(j)).string()
+                                   : std::filesystem::path(o.out).replace_extension().string();
       job.model_path = joints.size() > 1 ? stem + ".json" : o.out;
       job.curve_path = stem + ".curve.csv";
-      job.split = SplitDataset(JointDataset(table, j, o.inputs), o.test_fraction, o.seed);
+      job.split = SplitDataset(JointDataset(tables, j, o.inputs), o.test_fraction, o.seed);
       jobs.push_back(std::move(job));
     }
   } catch (const std::exception& e) {
@@ -130,8 +135,9 @@ int RunTrain(const TrainOptions& o) {
   ParallelFor(
       jobs.size(), all ? o.workers : 1,
       [&](std::size_t i) {
-        jobs[i].result = TrainLcnn(jobs[i].split.train, jobs[i].split.test, config,
-                                   [&, i](std::size_t done, std::size_t) { epochs_done[i] = done; });
+        jobs[i].result =
+            TrainLcnn(jobs[i].split.train, jobs[i].split.test, config,
+                      [&, i](std::size_t done, std::size_t) { epochs_done[i] = done; });
         epochs_done[i] = static_cast<std::size_t>(o.epochs);
       },
       [&](std::size_t, std::size_t) {
@@ -195,17 +201,22 @@ int RunTrain(const TrainOptions& o) {
 
 Command AddTrainCommand(CLI::App& root) {
   auto o = std::make_shared<TrainOptions>();
-  CLI::App* app = root.add_subcommand("train", "Train LCNN joint controllers on recorded PID torques");
-  app->add_option("--data", o->data, "CSV from hexapod record")->required();
+  CLI::App* app =
+      root.add_subcommand("train", "Train LCNN joint controllers on recorded PID torques");
+  app->add_option("--data", o->data, "CSV from hexapod record (several: their rows together)")
+      ->required();
   app->add_option("--joint", o->joint, "leg1.hip1, legN.* or all")->required();
   app->add_option("--clusters", o->clusters, "Local clusters m")->capture_default_str();
   app->add_option("--epochs", o->epochs, "Training epochs")->capture_default_str();
   app->add_option("--inputs", o->inputs, "6 (angles, foot force) or 9 (+ joint rates)")
       ->capture_default_str()
       ->check(CLI::IsMember({6, 9}));
-  app->add_option("--seed", o->seed, "Seed of the split and the initial weights")->capture_default_str();
-  app->add_option("--test-fraction", o->test_fraction, "Share of rows held out")->capture_default_str();
-  app->add_option("--learning-rate", o->learning_rate, "Adam step on scaled data")->capture_default_str();
+  app->add_option("--seed", o->seed, "Seed of the split and the initial weights")
+      ->capture_default_str();
+  app->add_option("--test-fraction", o->test_fraction, "Share of rows held out")
+      ->capture_default_str();
+  app->add_option("--learning-rate", o->learning_rate, "Adam step on scaled data")
+      ->capture_default_str();
   app->add_option("--workers", o->workers, "Threads for several joints (0: one per core)")
       ->capture_default_str();
   app->add_option("--out", o->out, "Model file (one joint) or directory (several)")->required();

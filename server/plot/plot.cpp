@@ -80,6 +80,12 @@ void WriteLinePlots(const std::string& png_path, const std::string& title,
     s += "set title " + Quote(panel.title) + "\nset xlabel " + Quote(panel.xlabel) +
          "\nset ylabel " + Quote(panel.ylabel) + "\n";
     s += panel.log_y ? "set logscale y\n" : "unset logscale y\n";
+    if (panel.y_range) {
+      s += "set yrange [" + std::to_string(panel.y_range->first) + ":" +
+           std::to_string(panel.y_range->second) + "]\n";
+    } else {
+      s += "set autoscale y\n";
+    }
     s += "plot ";
     for (std::size_t k = 0; k < panel.series.size(); ++k) {
       if (k) s += ", ";

@@ -2,7 +2,9 @@
 // Pictures for the CLI: PNG files drawn by gnuplot (Debian's gnuplot-nox), fed a script with the
 // data inline. Nothing here is needed by the simulation; a missing gnuplot only costs the picture.
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hexapod::plot {
@@ -18,6 +20,7 @@ struct Panel {
   std::string title, xlabel, ylabel;
   std::vector<Series> series;
   bool log_y = false;
+  std::optional<std::pair<double, double>> y_range;  ///< fixed [low, high]; autoscale if unset
 };
 
 /// Panels stacked vertically in one PNG.

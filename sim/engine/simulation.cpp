@@ -81,20 +81,13 @@ bool Simulation::Step() {
 }
 
 void Simulation::ComputeTorques() {
-  JointInput in;
-  in.dt_s = scenario_.physics.dt_s;
   for (int leg = 0; leg < kLegCount; ++leg) {
-    const int base = leg * kJointsPerLeg;
-    in.leg = leg;
+    JointInput in = LegInput(sensors_, leg, scenario_.physics.dt_s);
     for (int j = 0; j < kJointsPerLeg; ++j) {
-      in.leg_angle[j] = sensors_.angle[base + j];
-      in.leg_rate[j] = sensors_.rate[base + j];
-    }
-    in.foot_force = sensors_.foot_force[leg];
-    for (int j = 0; j < kJointsPerLeg; ++j) {
+      const int joint = leg * kJointsPerLeg + j;
       in.kind = static_cast<JointKind>(j);
-      in.target = targets_[base + j];
-      torques_[base + j] = controllers_.at(base + j).Update(in);
+      in.target = targets_[joint];
+      torques_[joint] = controllers_.at(joint).Update(in);
     }
   }
 }

@@ -31,20 +31,37 @@ TrainingDataRecorder::TrainingDataRecorder(std::ostream& out) : out_(out) {
   buffer_.back() = '\n';
 }
 
+TrainingDataRecorder::TrainingDataRecorder(std::ostream& out, ControllerSet teacher)
+    : TrainingDataRecorder(out) {
+  teacher_ = std::move(teacher);
+}
+
 bool TrainingDataRecorder::StepAndRecord(Simulation& sim) {
   // The controllers of the coming step see these sensors (Simulation::Step reads no new ones
   // before controlling).
   const double t = sim.time_s();
+  std::array<JointInput, kLegCount> legs;
   std::array<std::array<double, kLcnnMaxInputs>, kLegCount> inputs;
   for (int leg = 0; leg < kLegCount; ++leg) {
-    inputs[leg] = LcnnInputs(LegInput(sim.sensors(), leg, sim.scenario().physics.dt_s));
+    legs[leg] = LegInput(sim.sensors(), leg, sim.scenario().physics.dt_s);
+    inputs[leg] = LcnnInputs(legs[leg]);
   }
   if (!sim.Step()) return false;
+  std::array<double, kJointCount> torque = sim.sensors().applied_torque;
+  if (teacher_) {
+    // The targets of the step just taken are the ones its controllers pursued.
+    for (int j = 0; j < kJointCount; ++j) {
+      JointInput in = legs[LegOf(j)];
+      in.kind = KindOf(j);
+      in.target = sim.targets()[j];
+      torque[j] = teacher_->at(j).Update(in);
+    }
+  }
   // Exact shortest text: the network is trained on exactly what the controllers saw.
   AppendNumber(buffer_, t);
   for (int j = 0; j < kJointCount; ++j) {
     for (double v : inputs[LegOf(j)]) AppendNumber(buffer_, v);
-    AppendNumber(buffer_, sim.sensors().applied_torque[j]);
+    AppendNumber(buffer_, torque[j]);
   }
   buffer_.back() = '\n';
   ++rows_;

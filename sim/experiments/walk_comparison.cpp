@@ -65,7 +65,7 @@ SeriesComparison CompareSeries(const std::vector<double>& a, const std::vector<d
   c.rms_difference = std::sqrt(ss / static_cast<double>(n));
   // Best lag: b[i + lag] against a[i], searched outwards from 0 so that a periodic signal's
   // equally good lags a whole cycle away never win over the nearest one.
-  const auto max_lag = static_cast<long>(std::min(max_lag_s / dt_s, n / 2.0));
+  const auto max_lag = static_cast<long>(std::min(max_lag_s / dt_s, static_cast<double>(n) / 2.0));
   double best = Correlation(a.data(), b.data(), n);
   for (long step = 1; step <= max_lag; ++step) {
     for (long lag : {step, -step}) {

@@ -43,7 +43,8 @@ TEST(LimbRig, SwingsWithThePendulumPeriod) {
     prev = a;
   }
   ASSERT_GE(crossings.size(), 3u);
-  const double period = (crossings.back() - crossings.front()) / (crossings.size() - 1);
+  const double period =
+      (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
   const double expected =
       2.0 * std::numbers::pi * std::sqrt(inertia / (spec.mass_kg * 9.81 * 0.5 * spec.length_m));
   EXPECT_NEAR(period, expected, 0.01 * expected);
