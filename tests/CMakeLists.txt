@@ -18,6 +18,7 @@ add_executable(hexapod_tests
   learn/lcnn_test.cpp
   api/lcnn_codec_test.cpp
   experiments/walk_comparison_test.cpp
+  experiments/lcnn_walk_test.cpp
   sim/training_data_test.cpp
   learn/trainer_test.cpp
   api/json_codec_test.cpp

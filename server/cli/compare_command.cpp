@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <tuple>
 
 #include "api/json_codec.hpp"
 #include "server/cli/command.hpp"
@@ -23,10 +24,15 @@ struct CompareOptions {
   std::string picture;
 };
 
-nlohmann::json ToJson(const SeriesComparison& c) {
+nlohmann::json ToJson(const SeriesComparison& c, const ProfileComparison& p) {
   return {{"correlation", c.correlation},
           {"rms_difference", c.rms_difference},
-          {"phase_lag_s", c.phase_lag_s}};
+          {"phase_lag_s", c.phase_lag_s},
+          {"cycle_profile",
+           {{"correlation", p.correlation},
+            {"rms_difference", p.rms_difference},
+            {"baseline_cycles", p.baseline_cycles},
+            {"swapped_cycles", p.swapped_cycles}}}};
 }
 
 void Draw(const std::string& path, int joint, const JointComparison& c, double dt) {
@@ -94,15 +100,20 @@ int RunCompare(const CompareOptions& o) {
                           {"preset", o.preset},
                           {"joints", o.joints},
                           {"physics", api::ToJson(scenario.physics)}}}};
-  std::printf("%-10s %-8s %12s %12s %12s\n", "joint", "signal", "correlation", "rms diff", "lag (s)");
+  std::printf("%-10s %-8s %12s %12s %12s %14s %12s\n", "joint", "signal", "correlation",
+              "rms diff", "lag (s)", "cycle corr", "cycle rms");
   for (const auto& [j, c] : r.joints) {
-    doc["joints"][JointName(j)] = {
-        {"angle", ToJson(c.angle)}, {"torque", ToJson(c.torque)}, {"foot_fz", ToJson(c.foot_fz)}};
-    const std::pair<const char*, const SeriesComparison*> rows[] = {
-        {"angle", &c.angle}, {"torque", &c.torque}, {"foot_fz", &c.foot_fz}};
-    for (const auto& [name, s] : rows) {
-      std::printf("%-10s %-8s %12.4f %12.4f %12.3f\n", JointName(j).c_str(), name, s->correlation,
-                  s->rms_difference, s->phase_lag_s);
+    doc["joints"][JointName(j)] = {{"angle", ToJson(c.angle, c.angle_profile)},
+                                   {"torque", ToJson(c.torque, c.torque_profile)},
+                                   {"foot_fz", ToJson(c.foot_fz, c.foot_fz_profile)}};
+    const std::tuple<const char*, const SeriesComparison*, const ProfileComparison*> rows[] = {
+        {"angle", &c.angle, &c.angle_profile},
+        {"torque", &c.torque, &c.torque_profile},
+        {"foot_fz", &c.foot_fz, &c.foot_fz_profile}};
+    for (const auto& [name, s, p] : rows) {
+      std::printf("%-10s %-8s %12.4f %12.4f %12.3f %14.4f %12.4f\n", JointName(j).c_str(), name,
+                  s->correlation, s->rms_difference, s->phase_lag_s, p->correlation,
+                  p->rms_difference);
     }
   }
   std::printf("distance: all PID %.3f m, swapped %.3f m (%.0f %%); fell: %s / %s\n",

@@ -52,6 +52,64 @@ GaitMetrics Run(Simulation& sim, double seconds, const std::vector<int>& joints,
   return metrics.Compute();
 }
 
+// Touchdowns of a foot: Fz rising through the threshold after at least 0.05 s in the air.
+std::vector<std::size_t> Touchdowns(const std::vector<double>& fz, double dt_s) {
+  constexpr double kThreshold = 0.01;  // N, PhysicsConfig's default contact threshold
+  const auto min_air = static_cast<std::size_t>(std::ceil(0.05 / dt_s));
+  std::vector<std::size_t> t;
+  std::size_t air = 0;
+  for (std::size_t i = 0; i < fz.size(); ++i) {
+    if (fz[i] > kThreshold) {
+      if (air >= min_air) t.push_back(i);
+      air = 0;
+    } else {
+      ++air;
+    }
+  }
+  return t;
+}
+
+// Mean over the cycles of the second half of the run, on kProfileBins phase bins.
+std::vector<double> MeanProfile(const std::vector<double>& signal,
+                                const std::vector<std::size_t>& touchdowns, int& cycles) {
+  constexpr int kBins = ProfileComparison::kProfileBins;
+  std::vector<double> profile(kBins, 0.0);
+  cycles = 0;
+  for (std::size_t k = 0; k + 1 < touchdowns.size(); ++k) {
+    const std::size_t a = touchdowns[k], b = touchdowns[k + 1];
+    if (a < signal.size() / 2 || b >= signal.size() || b - a < 2) continue;
+    for (int bin = 0; bin < kBins; ++bin) {
+      // Linear interpolation at phase (bin + ½)/kBins of the cycle.
+      const double pos = static_cast<double>(a) + (bin + 0.5) / kBins * static_cast<double>(b - a);
+      const auto i = static_cast<std::size_t>(pos);
+      const double f = pos - static_cast<double>(i);
+      profile[bin] += (1.0 - f) * signal[i] + f * signal[std::min(i + 1, signal.size() - 1)];
+    }
+    ++cycles;
+  }
+  if (cycles > 0) {
+    for (double& v : profile) v /= cycles;
+  }
+  return profile;
+}
+
+ProfileComparison CompareProfiles(const std::vector<double>& base, const std::vector<double>& base_fz,
+                                  const std::vector<double>& swapped,
+                                  const std::vector<double>& swapped_fz, double dt_s) {
+  ProfileComparison c;
+  c.baseline_profile = MeanProfile(base, Touchdowns(base_fz, dt_s), c.baseline_cycles);
+  c.swapped_profile = MeanProfile(swapped, Touchdowns(swapped_fz, dt_s), c.swapped_cycles);
+  if (c.baseline_cycles == 0 || c.swapped_cycles == 0) return c;
+  const std::size_t n = c.baseline_profile.size();
+  c.correlation = Correlation(c.baseline_profile.data(), c.swapped_profile.data(), n);
+  double ss = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    ss += std::pow(c.baseline_profile[i] - c.swapped_profile[i], 2);
+  }
+  c.rms_difference = std::sqrt(ss / static_cast<double>(n));
+  return c;
+}
+
 }  // namespace
 
 SeriesComparison CompareSeries(const std::vector<double>& a, const std::vector<double>& b,
@@ -106,6 +164,11 @@ WalkComparison CompareWalks(const Scenario& scenario, double seconds,
     c.angle = CompareSeries(base[j].angle, swapped[j].angle, out.dt_s);
     c.torque = CompareSeries(base[j].torque, swapped[j].torque, out.dt_s);
     c.foot_fz = CompareSeries(base[j].fz, swapped[j].fz, out.dt_s);
+    const Trace& b = base[j];
+    const Trace& w = swapped[j];
+    c.angle_profile = CompareProfiles(b.angle, b.fz, w.angle, w.fz, out.dt_s);
+    c.torque_profile = CompareProfiles(b.torque, b.fz, w.torque, w.fz, out.dt_s);
+    c.foot_fz_profile = CompareProfiles(b.fz, b.fz, w.fz, w.fz, out.dt_s);
     c.baseline_angle_deg = std::move(base[j].angle);
     c.swapped_angle_deg = std::move(swapped[j].angle);
     c.baseline_torque_nm = std::move(base[j].torque);

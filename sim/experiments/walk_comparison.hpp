@@ -21,8 +21,22 @@ struct SeriesComparison {
 SeriesComparison CompareSeries(const std::vector<double>& a, const std::vector<double>& b,
                                double dt_s, double max_lag_s = 0.3);
 
+/// The same signal averaged over the gait cycle: each cycle of the joint's leg (touchdown to
+/// touchdown) in the second half of each run is resampled onto kProfileBins phase bins and the
+/// cycles are averaged. Comparing the two mean profiles asks "does the joint move the same way
+/// through a step?" regardless of small differences in cycle period, which make the raw time
+/// series drift out of phase over a long walk.
+struct ProfileComparison {
+  static constexpr int kProfileBins = 100;
+  double correlation = 0.0;
+  double rms_difference = 0.0;
+  int baseline_cycles = 0, swapped_cycles = 0;
+  std::vector<double> baseline_profile, swapped_profile;
+};
+
 struct JointComparison {
   SeriesComparison angle, torque, foot_fz;
+  ProfileComparison angle_profile, torque_profile, foot_fz_profile;
   std::vector<double> baseline_angle_deg, swapped_angle_deg;  ///< per step, for pictures
   std::vector<double> baseline_torque_nm, swapped_torque_nm;
   std::vector<double> baseline_fz_n, swapped_fz_n;
