@@ -51,5 +51,43 @@ TEST(TrainingData, RowsPairEachControllersInputsWithItsTorque) {
   }
 }
 
+// With a teacher (DAgger), rows carry the teacher's torque: identical to the applied one on
+// joints the teacher also drives, the PID's answer on the joint a different controller drives.
+TEST(TrainingData, ATeacherLabelsTheStatesAnotherControllerVisits) {
+  Scenario scenario;
+  Simulation sim(scenario);
+  const int driven = JointIndex(2, JointKind::kHip1);
+  sim.controllers().RequestSwap(driven, std::make_unique<PidController>(PidGains{2, 0, 0, {}, {}}));
+  std::ostringstream out;
+  TrainingDataRecorder recorder(out, ControllerSet(PresetGains("default")));
+  std::vector<std::array<double, kJointCount>> applied;
+  for (int k = 0; k < 300; ++k) {
+    ASSERT_TRUE(recorder.StepAndRecord(sim));
+    applied.push_back(sim.sensors().applied_torque);
+  }
+  recorder.Flush();
+  std::istringstream in(out.str());
+  std::string line;
+  std::getline(in, line);
+  const auto columns = TrainingDataColumns();
+  const auto torque_col = [&](int joint) {
+    return std::find(columns.begin(), columns.end(), JointName(joint).replace(4, 1, "_") +
+                                                         "_torque_nm") -
+           columns.begin();
+  };
+  int differing = 0;
+  for (int k = 0; std::getline(in, line); ++k) {
+    const auto v = Numbers(line);
+    for (int j = 0; j < kJointCount; ++j) {
+      if (j == driven) {
+        differing += v[torque_col(j)] != applied[k][j];
+      } else {
+        EXPECT_EQ(v[torque_col(j)], applied[k][j]) << JointName(j) << " step " << k;
+      }
+    }
+  }
+  EXPECT_GT(differing, 250);  // the weak PID's torques are not what was recorded
+}
+
 }  // namespace
 }  // namespace hexapod
