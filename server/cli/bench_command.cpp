@@ -12,7 +12,7 @@
 
 #include "server/cli/command.hpp"
 #include "server/cli/progress.hpp"
-#include "server/version.hpp"
+#include "server/cli/run_record.hpp"
 #include "sim/control/lcnn_controller.hpp"
 #include "sim/engine/recorder.hpp"
 #include "sim/learn/trainer.hpp"
@@ -67,9 +67,9 @@ LcnnFigures MeasureLcnn(int epochs) {
   f.epochs = epochs;
   ProgressBar bar("bench lcnn", epochs, "epochs");
   const auto t0 = std::chrono::steady_clock::now();
-  const TrainResult r = TrainLcnn(split.train, split.test, config, [&](std::size_t done, std::size_t) {
-    bar.Update(static_cast<double>(done));
-  });
+  const TrainResult r =
+      TrainLcnn(split.train, split.test, config,
+                [&](std::size_t done, std::size_t) { bar.Update(static_cast<double>(done)); });
   f.train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   bar.Finish();
 
@@ -131,8 +131,7 @@ SolverFigures MeasureSolver(Solver solver, double seconds) {
 
 int RunBench(const BenchOptions& o) {
   nlohmann::json doc;
-  doc["version"] = kVersion;
-  doc["git"] = kGitHash;
+  doc.update(RunRecord("bench", {}));
   doc["seconds"] = o.seconds;
   doc["hardware_threads"] = std::thread::hardware_concurrency();
   for (const auto& name : o.solvers) {
@@ -151,12 +150,9 @@ int RunBench(const BenchOptions& o) {
   }
   if (o.lcnn_epochs > 0) {
     const LcnnFigures f = MeasureLcnn(o.lcnn_epochs);
-    doc["lcnn"] = {{"forward_ns", f.forward_ns},
-                   {"clusters", 16},
-                   {"inputs", 6},
-                   {"train_s", f.train_s},
-                   {"train_epochs", f.epochs},
-                   {"train_rows", f.rows}};
+    doc["lcnn"] = {
+        {"forward_ns", f.forward_ns}, {"clusters", 16},           {"inputs", 6},
+        {"train_s", f.train_s},       {"train_epochs", f.epochs}, {"train_rows", f.rows}};
   }
   if (o.json) {
     std::cout << doc.dump(2) << '\n';
@@ -171,9 +167,10 @@ int RunBench(const BenchOptions& o) {
   }
   if (doc.contains("lcnn")) {
     const auto& l = doc["lcnn"];
-    std::printf("lcnn: forward %.0f ns (16 clusters, 6 inputs); training %d epochs on %zu rows: %.1f s\n",
-                l["forward_ns"].get<double>(), l["train_epochs"].get<int>(),
-                l["train_rows"].get<std::size_t>(), l["train_s"].get<double>());
+    std::printf(
+        "lcnn: forward %.0f ns (16 clusters, 6 inputs); training %d epochs on %zu rows: %.1f s\n",
+        l["forward_ns"].get<double>(), l["train_epochs"].get<int>(),
+        l["train_rows"].get<std::size_t>(), l["train_s"].get<double>());
   }
   return kExitOk;
 }

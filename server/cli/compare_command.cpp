@@ -8,8 +8,8 @@
 #include "server/cli/command.hpp"
 #include "server/cli/joint_specs.hpp"
 #include "server/cli/output_file.hpp"
+#include "server/cli/run_record.hpp"
 #include "server/plot/plot.hpp"
-#include "server/version.hpp"
 #include "sim/experiments/walk_comparison.hpp"
 
 namespace hexapod::cli {
@@ -37,8 +37,8 @@ nlohmann::json ToJson(const SeriesComparison& c, const ProfileComparison& p) {
 
 void Draw(const std::string& path, int joint, const JointComparison& c, double dt) {
   // The first 10 s: enough cycles to see phase and shape.
-  const std::size_t n = std::min<std::size_t>(c.baseline_angle_deg.size(),
-                                               static_cast<std::size_t>(10.0 / dt));
+  const std::size_t n =
+      std::min<std::size_t>(c.baseline_angle_deg.size(), static_cast<std::size_t>(10.0 / dt));
   auto series = [&](const char* title, const std::vector<double>& v) {
     plot::Series s{title, {}, {}};
     for (std::size_t i = 0; i < n && i < v.size(); ++i) {
@@ -49,11 +49,18 @@ void Draw(const std::string& path, int joint, const JointComparison& c, double d
   };
   plot::WriteLinePlots(
       path, JointName(joint) + ": all-PID walk vs swapped controller",
-      {{"joint angle", "t (s)", "deg",
+      {{"joint angle",
+        "t (s)",
+        "deg",
         {series("all PID", c.baseline_angle_deg), series("swapped", c.swapped_angle_deg)}},
-       {"joint torque", "t (s)", "N m",
+       {"joint torque",
+        "t (s)",
+        "N m",
         {series("all PID", c.baseline_torque_nm), series("swapped", c.swapped_torque_nm)}},
-       {"foot Fz", "t (s)", "N", {series("all PID", c.baseline_fz_n), series("swapped", c.swapped_fz_n)}}},
+       {"foot Fz",
+        "t (s)",
+        "N",
+        {series("all PID", c.baseline_fz_n), series("swapped", c.swapped_fz_n)}}},
       900, 260);
 }
 
@@ -84,24 +91,23 @@ int RunCompare(const CompareOptions& o) {
   }
 
   const WalkComparison r = CompareWalks(scenario, o.seconds, swaps);
-  const double ratio = r.baseline.distance_m != 0.0 ? r.swapped.distance_m / r.baseline.distance_m : 0.0;
-  nlohmann::json doc = {{"baseline", api::ToJson(r.baseline)},
-                        {"swapped", api::ToJson(r.swapped)},
-                        {"distance_ratio", ratio},
-                        {"swapped_divergence", r.swapped_divergence
-                                                   ? nlohmann::json{{"t_s", r.swapped_divergence->t_s},
-                                                                    {"reason", r.swapped_divergence->reason}}
-                                                   : nlohmann::json(nullptr)},
-                        {"run",
-                         {{"version", kVersion},
-                          {"git", kGitHash},
-                          {"seconds", o.seconds},
-                          {"seed", o.seed},
-                          {"preset", o.preset},
-                          {"joints", o.joints},
-                          {"physics", api::ToJson(scenario.physics)}}}};
-  std::printf("%-10s %-8s %12s %12s %12s %14s %12s\n", "joint", "signal", "correlation",
-              "rms diff", "lag (s)", "cycle corr", "cycle rms");
+  const double ratio =
+      r.baseline.distance_m != 0.0 ? r.swapped.distance_m / r.baseline.distance_m : 0.0;
+  nlohmann::json doc = {
+      {"baseline", api::ToJson(r.baseline)},
+      {"swapped", api::ToJson(r.swapped)},
+      {"distance_ratio", ratio},
+      {"swapped_divergence", r.swapped_divergence
+                                 ? nlohmann::json{{"t_s", r.swapped_divergence->t_s},
+                                                  {"reason", r.swapped_divergence->reason}}
+                                 : nlohmann::json(nullptr)},
+      {"run", RunRecord("compare", {{"seconds", o.seconds},
+                                    {"seed", o.seed},
+                                    {"preset", o.preset},
+                                    {"joints", o.joints},
+                                    {"physics", api::ToJson(scenario.physics)}})}};
+  std::printf("%-10s %-8s %12s %12s %12s %14s %12s\n", "joint", "signal", "correlation", "rms diff",
+              "lag (s)", "cycle corr", "cycle rms");
   for (const auto& [j, c] : r.joints) {
     doc["joints"][JointName(j)] = {{"angle", ToJson(c.angle, c.angle_profile)},
                                    {"torque", ToJson(c.torque, c.torque_profile)},

@@ -11,8 +11,8 @@
 #include "server/cli/joint_specs.hpp"
 #include "server/cli/output_file.hpp"
 #include "server/cli/progress.hpp"
+#include "server/cli/run_record.hpp"
 #include "server/cli/terrain_spec.hpp"
-#include "server/version.hpp"
 #include "sim/engine/recorder.hpp"
 
 namespace hexapod::cli {
@@ -90,20 +90,17 @@ void PrintMetrics(const GaitMetrics& m, std::FILE* out) {
   std::fprintf(out, "  N\n");
 }
 
-nlohmann::json RunRecord(const SimulateOptions& o, const Scenario& s) {
-  return {{"version", kVersion},
-          {"git", kGitHash},
-          {"command", "simulate"},
-          {"seconds", o.seconds},
-          {"seed", s.physics.seed},
-          {"preset", s.preset},
-          {"start", StartPoseName(s.start)},
-          {"stand_s", s.StandSeconds()},
-          {"walk", s.walk},
-          {"joints", o.joints},
-          {"terrain", FormatTerrainSpec(s.terrain)},
-          {"physics", api::ToJson(s.physics)},
-          {"gait", api::ToJson(s.gait)}};
+nlohmann::json SimulateRecord(const SimulateOptions& o, const Scenario& s) {
+  return RunRecord("simulate", {{"seconds", o.seconds},
+                                {"seed", s.physics.seed},
+                                {"preset", s.preset},
+                                {"start", StartPoseName(s.start)},
+                                {"stand_s", s.StandSeconds()},
+                                {"walk", s.walk},
+                                {"joints", o.joints},
+                                {"terrain", FormatTerrainSpec(s.terrain)},
+                                {"physics", api::ToJson(s.physics)},
+                                {"gait", api::ToJson(s.gait)}});
 }
 
 int RunSimulate(const SimulateOptions& o) {
@@ -151,7 +148,7 @@ int RunSimulate(const SimulateOptions& o) {
 
   const GaitMetrics m = metrics.Compute();
   nlohmann::json doc = api::ToJson(m);
-  doc["run"] = RunRecord(o, scenario);
+  doc["run"] = SimulateRecord(o, scenario);
   doc["completed"] = !sim->divergence().has_value();
   doc["divergence"] = sim->divergence() ? nlohmann::json{{"t_s", sim->divergence()->t_s},
                                                          {"reason", sim->divergence()->reason}}

@@ -7,8 +7,8 @@
 #include "api/experiments_codec.hpp"
 #include "server/cli/command.hpp"
 #include "server/cli/output_file.hpp"
+#include "server/cli/run_record.hpp"
 #include "server/plot/plot.hpp"
-#include "server/version.hpp"
 #include "sim/experiments/limb_experiments.hpp"
 
 namespace hexapod::cli {
@@ -78,13 +78,11 @@ int RunStepResponseCommand(const StepResponseOptions& o) {
   const StepResponse r = RunStepResponse(spec);
   const StepResponseSummary& s = r.summary;
   nlohmann::json doc = api::ToJson(s);
-  doc["run"] = {{"version", kVersion},
-                {"git", kGitHash},
-                {"gains", api::ToJson(spec.gains)},
-                {"seconds", spec.seconds},
-                {"target_deg", spec.target_deg},
-                {"tolerance_deg", spec.tolerance_deg},
-                {"rig", api::ToJson(spec.rig)}};
+  doc["run"] = RunRecord("step-response", {{"gains", api::ToJson(spec.gains)},
+                                           {"seconds", spec.seconds},
+                                           {"target_deg", spec.target_deg},
+                                           {"tolerance_deg", spec.tolerance_deg},
+                                           {"rig", api::ToJson(spec.rig)}});
   if (csv) {
     csv->stream() << ToCsv(r.samples);
     csv->Commit();

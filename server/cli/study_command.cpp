@@ -11,7 +11,7 @@
 #include "server/cli/output_file.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/ranges.hpp"
-#include "server/version.hpp"
+#include "server/cli/run_record.hpp"
 #include "sim/experiments/parallel.hpp"
 
 namespace hexapod::cli {
@@ -69,13 +69,14 @@ int RunStudy(const StudyOptions& o) {
     probe.Validate();
     data = JointDataset(ReadNumericCsv(o.data), joint, o.inputs);
     sha = Sha256OfFile(o.data);
-    const double train_available = std::floor(static_cast<double>(data.rows()) * (1.0 - o.test_fraction));
+    const double train_available =
+        std::floor(static_cast<double>(data.rows()) * (1.0 - o.test_fraction));
     for (int s : settings) {
       const int rows = o.kind == "clusters" ? o.train_rows : s;
       if (rows > train_available) {
-        throw std::invalid_argument(std::to_string(rows) + " training rows asked for, the data has " +
-                                    std::to_string(static_cast<long>(train_available)) +
-                                    " after the test split");
+        throw std::invalid_argument(
+            std::to_string(rows) + " training rows asked for, the data has " +
+            std::to_string(static_cast<long>(train_available)) + " after the test split");
       }
     }
   } catch (const std::exception& e) {
@@ -107,16 +108,13 @@ int RunStudy(const StudyOptions& o) {
 
   const char* label = o.kind == "clusters" ? "clusters" : "train_rows";
   nlohmann::json doc = {{"study", o.kind},
-                        {"run",
-                         {{"version", kVersion},
-                          {"git", kGitHash},
-                          {"data", o.data},
-                          {"data_sha256", sha},
-                          {"joint", o.joint},
-                          {"seeds", o.seeds},
-                          {"epochs", o.epochs},
-                          {"inputs", o.inputs},
-                          {"test_fraction", o.test_fraction}}},
+                        {"run", RunRecord("study " + o.kind, {{"data", o.data},
+                                                              {"data_sha256", sha},
+                                                              {"joint", o.joint},
+                                                              {"seeds", o.seeds},
+                                                              {"epochs", o.epochs},
+                                                              {"inputs", o.inputs},
+                                                              {"test_fraction", o.test_fraction}})},
                         {"results", nlohmann::json::array()}};
   if (o.kind == "clusters") {
     doc["run"]["train_rows"] = o.train_rows;
@@ -155,7 +153,9 @@ CLI::App* AddStudy(CLI::App& parent, const char* name, const char* what,
   app->add_option("--joint", o->joint, "Joint, e.g. leg1.hip1")->capture_default_str();
   app->add_option("--seeds", o->seeds, "Seeds per setting (1 … N)")->capture_default_str();
   app->add_option("--epochs", o->epochs, "Training epochs")->capture_default_str();
-  app->add_option("--inputs", o->inputs, "6 or 9")->capture_default_str()->check(CLI::IsMember({6, 9}));
+  app->add_option("--inputs", o->inputs, "6 or 9")
+      ->capture_default_str()
+      ->check(CLI::IsMember({6, 9}));
   app->add_option("--test-fraction", o->test_fraction, "Held-out share")->capture_default_str();
   app->add_option("--workers", o->workers, "Threads (0: one per core)")->capture_default_str();
   app->add_option("--json", o->json, "Results as JSON");
@@ -171,7 +171,8 @@ Command AddStudyCommand(CLI::App& root) {
   app->require_subcommand(1);
   CLI::App* clusters = AddStudy(*app, "clusters", "Train and test error vs cluster count", o);
   clusters->add_option("--clusters", o->clusters, "Cluster counts")->capture_default_str();
-  clusters->add_option("--train-rows", o->train_rows, "Training rows per run")->capture_default_str();
+  clusters->add_option("--train-rows", o->train_rows, "Training rows per run")
+      ->capture_default_str();
   CLI::App* size = AddStudy(*app, "trainsize", "Train and test error vs training-set size", o);
   size->add_option("--sizes", o->sizes, "Training rows")->capture_default_str();
   size->add_option("--clusters", o->fixed_clusters, "Cluster count")->capture_default_str();

@@ -11,8 +11,8 @@
 #include "server/cli/output_file.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/ranges.hpp"
+#include "server/cli/run_record.hpp"
 #include "server/plot/plot.hpp"
-#include "server/version.hpp"
 #include "sim/experiments/terrain_suite.hpp"
 
 namespace hexapod::cli {
@@ -96,13 +96,10 @@ void DrawPicture(const std::string& path, const TerrainSuiteSpec& spec,
        {"median speed over the whole walk", kind + " height (m)", "speed (m/min)", {speed}}});
 }
 
-nlohmann::json RunRecord(const TerrainSuiteSpec& spec) {
-  return {{"version", kVersion},
-          {"git", kGitHash},
-          {"command", "terrain-suite"},
-          {"preset", spec.base.preset},
-          {"physics", api::ToJson(spec.base.physics)},
-          {"gait", api::ToJson(spec.base.gait)}};
+nlohmann::json SuiteRecord(const TerrainSuiteSpec& spec) {
+  return RunRecord("terrain-suite", {{"preset", spec.base.preset},
+                                     {"physics", api::ToJson(spec.base.physics)},
+                                     {"gait", api::ToJson(spec.base.gait)}});
 }
 
 int RunTerrainSuiteCommand(const TerrainSuiteOptions& o) {
@@ -137,7 +134,7 @@ int RunTerrainSuiteCommand(const TerrainSuiteOptions& o) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   nlohmann::json doc = api::TerrainSuiteToJson(spec, result);
-  doc["run"] = RunRecord(spec);
+  doc["run"] = SuiteRecord(spec);
   json_file->stream() << doc.dump(2) << '\n';
   json_file->Commit();
   PrintTable(spec, result, stdout);

@@ -11,8 +11,8 @@
 #include "server/cli/joint_specs.hpp"
 #include "server/cli/output_file.hpp"
 #include "server/cli/progress.hpp"
+#include "server/cli/run_record.hpp"
 #include "server/plot/plot.hpp"
-#include "server/version.hpp"
 #include "sim/experiments/parallel.hpp"
 
 namespace hexapod::cli {
@@ -147,23 +147,20 @@ int RunTrain(const TrainOptions& o) {
       });
   bar.Finish();
 
-  nlohmann::json summary = {{"run",
-                             {{"version", kVersion},
-                              {"git", kGitHash},
-                              {"data", o.data},
-                              {"data_sha256", sha},
-                              {"clusters", o.clusters},
-                              {"epochs", o.epochs},
-                              {"inputs", o.inputs},
-                              {"seed", o.seed},
-                              {"test_fraction", o.test_fraction},
-                              {"learning_rate", o.learning_rate}}}};
+  nlohmann::json summary = {{"run", RunRecord("train", {{"data", o.data},
+                                                        {"data_sha256", sha},
+                                                        {"clusters", o.clusters},
+                                                        {"epochs", o.epochs},
+                                                        {"inputs", o.inputs},
+                                                        {"seed", o.seed},
+                                                        {"test_fraction", o.test_fraction},
+                                                        {"learning_rate", o.learning_rate}})}};
   std::printf("%-10s %12s %12s  %s\n", "joint", "train_mse", "test_mse", "model");
   for (auto& job : jobs) {
     LcnnModel& m = job.result.model;
     m.joint = JointName(job.joint);
     m.provenance.data_sha256 = sha;
-    m.provenance.created_by = std::string("hexapod ") + kVersion + " (" + kGitHash + ")";
+    m.provenance.created_by = BuildIdentity();
     api::SaveLcnnModel(m, job.model_path);
     PendingFile curve(job.curve_path);
     curve.stream() << CurveCsv(job.result);
