@@ -130,8 +130,7 @@ SolverFigures MeasureSolver(Solver solver, double seconds) {
 }
 
 int RunBench(const BenchOptions& o) {
-  nlohmann::json doc;
-  doc.update(RunRecord("bench", {}));
+  nlohmann::json doc = RunRecord("bench");
   doc["seconds"] = o.seconds;
   doc["hardware_threads"] = std::thread::hardware_concurrency();
   for (const auto& name : o.solvers) {

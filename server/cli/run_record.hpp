@@ -15,9 +15,10 @@ inline std::string BuildIdentity() {
 }
 
 /// {"version", "git", "command"} followed by the command's own settings.
-inline nlohmann::json RunRecord(std::string_view command, const nlohmann::json& settings) {
+inline nlohmann::json RunRecord(std::string_view command,
+                                const nlohmann::json& settings = nlohmann::json::object()) {
   nlohmann::json record = {{"version", kVersion}, {"git", kGitHash}, {"command", command}};
-  record.update(settings);
+  if (settings.is_object()) record.update(settings);
   return record;
 }
 

@@ -204,6 +204,16 @@ check "train on an unknown joint exits 2" test "$rc" -eq 2
 run study trainsize --data rec.csv --sizes 100000 --seeds 1 --epochs 1
 check "study with more rows than the data exits 2" test "$rc" -eq 2
 
+# --- bench -------------------------------------------------------------------------------------
+run bench --seconds 0.5 --lcnn-epochs 5 --json
+check "bench exits 0" test "$rc" -eq 0
+check "bench JSON has per-solver figures and an lcnn entry" python3 -c '
+import json, sys
+d = json.load(open("out.txt"))
+need = ("physics_us", "full_us", "realtime_factor")
+sys.exit(any(k not in d["solvers"][s] for s in ("step", "quick") for k in need)
+         or not d["lcnn"]["forward_ns"] > 0 or d["lcnn"]["train_epochs"] != 5)'
+
 # --- bad input: exit 2, a message naming the problem, no output -----------------------------------
 echo 'this is not json' >not_json.json
 echo '{"stance_strat": [20, 20, 20]}' >unknown_key.json
