@@ -37,6 +37,17 @@ TerrainSpec Slope(double deg) {
   return s;
 }
 
+// One step of a world built in `pose`, in zero gravity: does the body touch the environment?
+bool BodyTouchesAfterOneStep(const InitialPose& pose, const TerrainSpec& terrain) {
+  PhysicsConfig zero_g;
+  zero_g.gravity_z = 0.0;
+  HexapodWorld world(RobotSpec{}, zero_g, pose, terrain);
+  world.Step();
+  SensorFrame s;
+  world.ReadSensors(s);
+  return s.body_ground_contact;
+}
+
 bool SameBoxes(const std::vector<TerrainBox>& a, const std::vector<TerrainBox>& b) {
   return a.size() == b.size() &&
          std::equal(a.begin(), a.end(), b.begin(), [](const TerrainBox& p, const TerrainBox& q) {
@@ -224,23 +235,9 @@ TEST(Terrain, BodyOnABoxIsAFall) {
   const double thickness = RobotSpec{}.body_thickness_m;
   pose.body_position = {box->x_m, box->y_m, box->height_m + 0.5 * thickness - 0.001};
   pose.legs.fill(LegAngles{0.0, 1.2, -1.2});  // femurs raised, tibias level: feet in the air
-  PhysicsConfig zero_g;
-  zero_g.gravity_z = 0.0;
-  {
-    HexapodWorld world(RobotSpec{}, zero_g, pose, terrain);
-    world.Step();
-    SensorFrame s;
-    world.ReadSensors(s);
-    EXPECT_TRUE(s.body_ground_contact);
-  }
-  {
-    // The same pose over flat ground: the body is 1 box height above the plane, no contact.
-    HexapodWorld world(RobotSpec{}, zero_g, pose, TerrainSpec{});
-    world.Step();
-    SensorFrame s;
-    world.ReadSensors(s);
-    EXPECT_FALSE(s.body_ground_contact);
-  }
+  EXPECT_TRUE(BodyTouchesAfterOneStep(pose, terrain));
+  // The same pose over flat ground: the body is 1 box height above the plane, no contact.
+  EXPECT_FALSE(BodyTouchesAfterOneStep(pose, TerrainSpec{}));
 }
 
 TEST(Terrain, BodyOnTheHeightFieldIsAFall) {
@@ -258,13 +255,7 @@ TEST(Terrain, BodyOnTheHeightFieldIsAFall) {
   }
   ASSERT_GT(top, 0.005);
   pose.body_position = {x, y, top + 0.5 * RobotSpec{}.body_thickness_m - 0.001};
-  PhysicsConfig zero_g;
-  zero_g.gravity_z = 0.0;
-  HexapodWorld world(RobotSpec{}, zero_g, pose, terrain);
-  world.Step();
-  SensorFrame s;
-  world.ReadSensors(s);
-  EXPECT_TRUE(s.body_ground_contact);
+  EXPECT_TRUE(BodyTouchesAfterOneStep(pose, terrain));
 }
 
 // Terrain generation is part of building a world: the world keeps what it built.
