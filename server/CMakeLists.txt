@@ -12,7 +12,8 @@ add_library(hexapod_cli cli/progress.cpp cli/simulate_command.cpp cli/bench_comm
                         cli/joint_specs.cpp cli/ranges.cpp cli/sweep_command.cpp
                         cli/step_response_command.cpp cli/terrain_spec.cpp
                         cli/terrain_suite_command.cpp cli/data_file.cpp cli/record_command.cpp
-                        cli/train_command.cpp cli/study_command.cpp cli/compare_command.cpp)
+                        cli/train_command.cpp cli/study_command.cpp cli/compare_command.cpp
+                        cli/evolve_command.cpp)
 target_link_libraries(hexapod_cli PUBLIC hexapod_api hexapod_experiments hexapod_plot CLI11::CLI11
                                          OpenSSL::Crypto Threads::Threads)
 target_include_directories(hexapod_cli PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
                               AddTrainCommand(app),        AddStudyCommand(app),
                               AddCompareCommand(app),      AddSweepCommand(app),
                               AddStepResponseCommand(app), AddTerrainSuiteCommand(app),
-                              AddBenchCommand(app)};
+                              AddEvolveCommand(app),       AddBenchCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

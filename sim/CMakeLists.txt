@@ -28,9 +28,15 @@ add_library(hexapod_engine engine/simulation.cpp engine/recorder.cpp engine/metr
 target_link_libraries(hexapod_engine PUBLIC hexapod_physics hexapod_control hexapod_gait)
 hexapod_target_defaults(hexapod_engine)
 
+# Optimisers (SPEC §7): pure math, below the job runners.
+add_library(hexapod_evolve evolve/optimizer.cpp evolve/study_ga.cpp evolve/differential_evolution.cpp
+                           evolve/cmaes.cpp)
+target_link_libraries(hexapod_evolve PUBLIC hexapod_model Eigen3::Eigen)
+hexapod_target_defaults(hexapod_evolve)
+
 # Job runners: pure functions of their spec (and seed), with progress callbacks and cancellation.
 add_library(hexapod_experiments experiments/limb_experiments.cpp experiments/terrain_suite.cpp
-                                experiments/walk_comparison.cpp
+                                experiments/walk_comparison.cpp experiments/function_optimization.cpp
                                 experiments/parallel.cpp)
-target_link_libraries(hexapod_experiments PUBLIC hexapod_engine Threads::Threads)
+target_link_libraries(hexapod_experiments PUBLIC hexapod_engine hexapod_evolve Threads::Threads)
 hexapod_target_defaults(hexapod_experiments)

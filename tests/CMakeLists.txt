@@ -16,9 +16,11 @@ add_executable(hexapod_tests
   cli/ranges_test.cpp
   cli/terrain_spec_test.cpp
   learn/lcnn_test.cpp
+  evolve/optimizer_test.cpp
   api/lcnn_codec_test.cpp
   experiments/walk_comparison_test.cpp
   experiments/lcnn_walk_test.cpp
+  experiments/function_optimization_test.cpp
   sim/training_data_test.cpp
   learn/trainer_test.cpp
   api/json_codec_test.cpp

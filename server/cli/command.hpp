@@ -26,5 +26,6 @@ Command AddRecordCommand(CLI::App& root);
 Command AddTrainCommand(CLI::App& root);
 Command AddStudyCommand(CLI::App& root);
 Command AddCompareCommand(CLI::App& root);
+Command AddEvolveCommand(CLI::App& root);
 
 }  // namespace hexapod::cli

@@ -214,6 +214,23 @@ need = ("physics_us", "full_us", "realtime_factor")
 sys.exit(any(k not in d["solvers"][s] for s in ("step", "quick") for k in need)
          or not d["lcnn"]["forward_ns"] > 0 or d["lcnn"]["train_epochs"] != 5)'
 
+# --- evolve on Rastrigin ------------------------------------------------------------------------
+run evolve --problem rastrigin --optimizer de --generations 50 --seeds 1-4 --json ev.json \
+  --picture ev.png
+check "evolve exits 0" test "$rc" -eq 0
+check "evolve JSON: per-seed best, location, evaluations and a summary" python3 -c '
+import json, sys
+d = json.load(open("ev.json"))
+runs = d["runs"]
+sys.exit(len(runs) != 4 or any(k not in r for r in runs for k in ("best", "location", "evaluations"))
+         or any(k not in d["summary"] for k in ("median", "q1", "q3", "fraction_below")))'
+check "evolve draws a PNG" test "$(head -c 4 ev.png | tail -c 3)" = "PNG"
+run evolve --task walk
+check "evolve --task (not yet) exits 2 and says so" test "$rc" -eq 2
+check "evolve --task names what is missing" grep -q "not implemented" err.txt
+run evolve --problem rastrigin --seeds 5-1
+check "evolve with reversed seeds exits 2" test "$rc" -eq 2
+
 # --- bad input: exit 2, a message naming the problem, no output -----------------------------------
 echo 'this is not json' >not_json.json
 echo '{"stance_strat": [20, 20, 20]}' >unknown_key.json

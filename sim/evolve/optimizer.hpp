@@ -1,0 +1,49 @@
+#pragma once
+// Black-box optimisers over real vectors (SPEC §7): the study's GA, differential evolution and
+// CMA-ES behind one ask/tell interface. Pure math on Eigen; deterministic from the seed.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hexapod {
+
+enum class Direction { kMinimise, kMaximise };
+
+/// A problem: dimension, initial sampling box, fitness (called with one candidate).
+struct Problem {
+  int dims = 2;
+  Eigen::VectorXd lower, upper;  ///< where initial candidates are drawn from (uniform)
+  Direction direction = Direction::kMinimise;
+  std::function<double(const Eigen::VectorXd&)> fitness;
+};
+
+/// Rastrigin: f(x) = A·n + Σ (x_i² − A·cos 2πx_i); minimum 0 at x = 0. Box [−5.12, 5.12]^n.
+Problem Rastrigin(int dims, double a);
+
+/// One generation at a time: Ask() the candidates, evaluate them (in any order, in parallel),
+/// Tell() their fitnesses in the same order. Best() is the best seen so far.
+class Optimizer {
+ public:
+  virtual ~Optimizer() = default;
+  virtual std::vector<Eigen::VectorXd> Ask() = 0;
+  virtual void Tell(const std::vector<double>& fitness) = 0;
+  virtual const Eigen::VectorXd& Best() const = 0;
+  virtual double BestFitness() const = 0;
+  virtual std::int64_t Evaluations() const = 0;
+  virtual std::string Name() const = 0;
+};
+
+struct OptimizerConfig {
+  std::string kind = "de";  ///< "study-ga", "de", "cmaes"
+  std::uint64_t seed = 1;
+  int population = 0;  ///< 0: the optimiser's default for the dimension
+};
+
+/// Throws std::invalid_argument for an unknown kind or bad settings.
+std::unique_ptr<Optimizer> MakeOptimizer(const OptimizerConfig& config, const Problem& problem);
+
+}  // namespace hexapod
