@@ -97,7 +97,6 @@ int RunTrain(const TrainOptions& o) {
   std::vector<CsvTable> tables;
   std::string sha;  // one digest per data file, comma-separated
   TrainConfig config;
-  const bool all = o.joint == "all";
   try {
     config.clusters = o.clusters;
     config.epochs = o.epochs;
@@ -112,7 +111,7 @@ int RunTrain(const TrainOptions& o) {
       tables.push_back(ReadNumericCsv(path));
       sha += (sha.empty() ? "" : ",") + Sha256OfFile(path);
     }
-    if (all || joints.size() > 1) std::filesystem::create_directories(o.out);
+    if (joints.size() > 1) std::filesystem::create_directories(o.out);
     for (int j : joints) {
       JointJob job;
       job.joint = j;
@@ -133,7 +132,7 @@ int RunTrain(const TrainOptions& o) {
   std::vector<std::atomic<std::size_t>> epochs_done(jobs.size());
   ProgressBar bar("train", static_cast<double>(jobs.size()) * o.epochs, "epochs");
   ParallelFor(
-      jobs.size(), all ? o.workers : 1,
+      jobs.size(), jobs.size() > 1 ? o.workers : 1,
       [&](std::size_t i) {
         jobs[i].result =
             TrainLcnn(jobs[i].split.train, jobs[i].split.test, config,
