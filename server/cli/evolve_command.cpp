@@ -24,6 +24,8 @@ struct EvolveOptions {
   std::string optimizer = "study-ga";
   int generations = 3000;
   std::string seeds = "1-20";
+  std::int64_t max_evaluations = 0;
+  std::uint64_t rotation_seed = 0;
   int workers = 0;
   std::string json;
   std::string picture;
@@ -86,6 +88,8 @@ int RunEvolve(const EvolveOptions& o) {
     spec.optimizer = o.optimizer;
     spec.generations = o.generations;
     spec.seeds = ParseSeeds(o.seeds);
+    spec.max_evaluations = o.max_evaluations;
+    spec.rotation_seed = o.rotation_seed;
     spec.Validate();
     if (!o.json.empty()) json = std::make_unique<PendingFile>(o.json);
   } catch (const std::invalid_argument& e) {
@@ -103,7 +107,9 @@ int RunEvolve(const EvolveOptions& o) {
                                                      {"A", spec.a},
                                                      {"optimizer", spec.optimizer},
                                                      {"generations", spec.generations},
-                                                     {"seeds", spec.seeds}})},
+                                                     {"seeds", spec.seeds},
+                                                     {"max_evaluations", spec.max_evaluations},
+                                                     {"rotation_seed", spec.rotation_seed}})},
                         {"summary",
                          {{"median", study.median},
                           {"q1", study.q1},
@@ -164,6 +170,13 @@ Command AddEvolveCommand(CLI::App& root) {
       ->check(CLI::IsMember({"study-ga", "cmaes", "de"}));
   app->add_option("--generations", o->generations, "Generations per run")->capture_default_str();
   app->add_option("--seeds", o->seeds, "FIRST-LAST or a list")->capture_default_str();
+  app->add_option("--max-evaluations", o->max_evaluations,
+                  "Stop each run after the generation that reaches this many (0: no cap)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--rotation-seed", o->rotation_seed,
+                  "Rotate Rastrigin by a random rotation with this seed (0: not rotated)")
+      ->capture_default_str();
   app->add_option("--workers", o->workers, "Threads (0: one per core)")->capture_default_str();
   app->add_option("--json", o->json, "Per-seed results and summary");
   app->add_option("--picture", o->picture, "PNG: best value per generation");

@@ -2,6 +2,7 @@
 
 #include "sim/evolve/optimizer.hpp"
 
+#include <Eigen/QR>
 #include <cmath>
 #include <stdexcept>
 
@@ -22,6 +23,17 @@ Problem Rastrigin(int dims, double a) {
     for (Eigen::Index i = 0; i < x.size(); ++i) sum += x[i] * x[i] - a * std::cos(kTwoPi * x[i]);
     return sum;
   };
+  return problem;
+}
+
+Problem RotatedRastrigin(int dims, double a, std::uint64_t rotation_seed) {
+  Problem problem = Rastrigin(dims, a);
+  // Q from the QR factorisation of a Gaussian matrix: a uniformly random rotation (up to signs).
+  evolve_internal::Rng rng(rotation_seed);
+  Eigen::MatrixXd g(dims, dims);
+  for (Eigen::Index i = 0; i < g.size(); ++i) g.data()[i] = rng.Normal();
+  const Eigen::MatrixXd q = Eigen::HouseholderQR<Eigen::MatrixXd>(g).householderQ();
+  problem.fitness = [plain = problem.fitness, q](const Eigen::VectorXd& x) { return plain(q * x); };
   return problem;
 }
 

@@ -23,6 +23,9 @@ struct Problem {
 
 /// Rastrigin: f(x) = A·n + Σ (x_i² − A·cos 2πx_i); minimum 0 at x = 0. Box [−5.12, 5.12]^n.
 Problem Rastrigin(int dims, double a);
+/// Rastrigin of Q·x for a random rotation Q (seeded): the same landscape, no longer separable
+/// along the axes, which tells coordinate-wise optimisers from rotation-invariant ones.
+Problem RotatedRastrigin(int dims, double a, std::uint64_t rotation_seed);
 
 /// One generation at a time: Ask() the candidates, evaluate them (in any order, in parallel),
 /// Tell() their fitnesses in the same order. Best() is the best seen so far.

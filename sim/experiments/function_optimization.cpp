@@ -26,12 +26,15 @@ void FunctionStudySpec::Validate() const {
   }
   if (seeds.empty()) throw std::invalid_argument("seeds: at least one");
   if (!(success_below > 0.0)) throw std::invalid_argument("success threshold must be > 0");
+  if (max_evaluations < 0) throw std::invalid_argument("max_evaluations must be >= 0");
 }
 
 FunctionStudy RunRastriginStudy(const FunctionStudySpec& spec, int workers,
                                 const ProgressFn& progress) {
   spec.Validate();
-  const Problem problem = Rastrigin(spec.dims, spec.a);
+  const Problem problem = spec.rotation_seed == 0
+                              ? Rastrigin(spec.dims, spec.a)
+                              : RotatedRastrigin(spec.dims, spec.a, spec.rotation_seed);
   MakeOptimizer({spec.optimizer, 1, 0}, problem);  // unknown kinds fail before any work
   FunctionStudy study;
   study.runs.resize(spec.seeds.size());
@@ -43,6 +46,7 @@ FunctionStudy RunRastriginStudy(const FunctionStudySpec& spec, int workers,
         const auto opt = MakeOptimizer({spec.optimizer, run.seed, 0}, problem);
         run.best_per_generation.reserve(static_cast<std::size_t>(spec.generations));
         for (int g = 0; g < spec.generations; ++g) {
+          if (spec.max_evaluations > 0 && opt->Evaluations() >= spec.max_evaluations) break;
           const auto candidates = opt->Ask();
           std::vector<double> f(candidates.size());
           for (std::size_t k = 0; k < candidates.size(); ++k) f[k] = problem.fitness(candidates[k]);

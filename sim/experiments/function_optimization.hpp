@@ -18,7 +18,10 @@ struct FunctionStudySpec {
   int generations = 3000;
   std::vector<std::uint64_t> seeds = {1};
   double success_below = 1e-3;  ///< a run succeeds once its best value is below this
-  void Validate() const;        ///< throws std::invalid_argument naming the field
+  std::int64_t max_evaluations =
+      0;  ///< stop a run after the generation that reaches this (0: no cap)
+  std::uint64_t rotation_seed = 0;  ///< 0: plain Rastrigin; else RotatedRastrigin with this seed
+  void Validate() const;            ///< throws std::invalid_argument naming the field
 };
 
 struct FunctionRun {

@@ -42,5 +42,34 @@ TEST(FunctionStudy, RejectsBadSpecs) {
   EXPECT_THROW(RunRastriginStudy(spec, 1), std::invalid_argument);
 }
 
+TEST(FunctionStudy, TheEvaluationCapStopsEachRun) {
+  FunctionStudySpec spec;
+  spec.optimizer = "de";
+  spec.generations = 1000;
+  spec.max_evaluations = 500;
+  spec.seeds = {1, 2};
+  for (const FunctionRun& r : RunRastriginStudy(spec, 2).runs) {
+    EXPECT_GE(r.evaluations, 500);
+    EXPECT_LT(r.evaluations, 500 + 20 + 1);  // at most one generation (20 for n = 2) past it
+    EXPECT_LT(r.best_per_generation.size(), 1000u);
+  }
+}
+
+TEST(RotatedRastrigin, IsRastriginOfARotatedPoint) {
+  const Problem plain = Rastrigin(5, 10.0);
+  const Problem rotated = RotatedRastrigin(5, 10.0, 3);
+  EXPECT_NEAR(rotated.fitness(Eigen::VectorXd::Zero(5)), 0.0, 1e-12);
+  Eigen::VectorXd x(5);
+  x << 0.3, -1.2, 2.0, 0.7, -0.1;
+  // A rotation keeps |x|, so A·n + Σ(y² − A cos 2πy) lies in [|x|², |x|² + 2·A·n]; the cosine
+  // terms change.
+  const double quad = x.squaredNorm();
+  EXPECT_NE(rotated.fitness(x), plain.fitness(x));
+  EXPECT_GE(rotated.fitness(x), quad);
+  EXPECT_LE(rotated.fitness(x), quad + 2 * 10.0 * 5);
+  EXPECT_EQ(rotated.fitness(x), RotatedRastrigin(5, 10.0, 3).fitness(x));  // seeded
+  EXPECT_NE(rotated.fitness(x), RotatedRastrigin(5, 10.0, 4).fitness(x));
+}
+
 }  // namespace
 }  // namespace hexapod
