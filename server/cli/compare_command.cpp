@@ -8,6 +8,7 @@
 #include "server/cli/command.hpp"
 #include "server/cli/joint_specs.hpp"
 #include "server/cli/output_file.hpp"
+#include "server/cli/picture.hpp"
 #include "server/cli/run_record.hpp"
 #include "server/plot/plot.hpp"
 #include "sim/experiments/walk_comparison.hpp"
@@ -134,15 +135,9 @@ int RunCompare(const CompareOptions& o) {
     out.stream() << doc.dump(2) << '\n';
     out.Commit();
   }
-  if (!o.picture.empty() && !r.joints.empty()) {
-    try {
-      Draw(o.picture, r.joints.begin()->first, r.joints.begin()->second, r.dt_s);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "hexapod compare: no picture: %s\n", e.what());
-      return kExitFailure;
-    }
-  }
-  return kExitOk;
+  return WriteOptionalPicture("compare", o.picture, [&] {
+    Draw(o.picture, r.joints.begin()->first, r.joints.begin()->second, r.dt_s);
+  });
 }
 
 }  // namespace

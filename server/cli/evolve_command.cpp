@@ -7,6 +7,7 @@
 
 #include "server/cli/command.hpp"
 #include "server/cli/output_file.hpp"
+#include "server/cli/picture.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/ranges.hpp"
 #include "server/cli/run_record.hpp"
@@ -144,15 +145,7 @@ int RunEvolve(const EvolveOptions& o) {
     json->stream() << doc.dump(2) << '\n';
     json->Commit();
   }
-  if (!o.picture.empty()) {
-    try {
-      Draw(o.picture, spec, study);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "hexapod evolve: no picture: %s\n", e.what());
-      return kExitFailure;
-    }
-  }
-  return kExitOk;
+  return WriteOptionalPicture("evolve", o.picture, [&] { Draw(o.picture, spec, study); });
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "api/experiments_codec.hpp"
 #include "server/cli/command.hpp"
 #include "server/cli/output_file.hpp"
+#include "server/cli/picture.hpp"
 #include "server/cli/run_record.hpp"
 #include "server/plot/plot.hpp"
 #include "sim/experiments/limb_experiments.hpp"
@@ -101,13 +102,10 @@ int RunStepResponseCommand(const StepResponseOptions& o) {
       opt(s.time_to_target_s).c_str(), s.overshoot_deg, s.overshoot_count,
       opt(s.settling_time_s).c_str(), s.sum_sq_error, s.final_angle_deg);
   if (s.diverged) std::printf("  DIVERGED: the angle became non-finite\n");
-  if (!o.picture.empty()) {
-    try {
-      DrawResponse(o.picture, spec, r);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "hexapod step-response: no picture: %s\n", e.what());
-      return kExitFailure;
-    }
+  if (const int rc = WriteOptionalPicture("step-response", o.picture,
+                                          [&] { DrawResponse(o.picture, spec, r); });
+      rc != kExitOk) {
+    return rc;
   }
   return s.diverged ? kExitDiverged : kExitOk;
 }

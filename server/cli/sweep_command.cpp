@@ -9,6 +9,7 @@
 
 #include "server/cli/command.hpp"
 #include "server/cli/output_file.hpp"
+#include "server/cli/picture.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/ranges.hpp"
 #include "server/plot/plot.hpp"
@@ -119,16 +120,7 @@ int RunSweep(const SweepOptions& o) {
   if (best->time_to_target_s)
     std::printf(" (reaches %g deg at %.3f s)", o.target_deg, *best->time_to_target_s);
   std::printf("\n%ld pairs diverged\n", static_cast<long>(diverged));
-  if (!o.picture.empty()) {
-    try {
-      DrawHeatMap(o.picture, spec, rows);
-      std::printf("heat map -> %s\n", o.picture.c_str());
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "hexapod sweep: no picture: %s\n", e.what());
-      return kExitFailure;
-    }
-  }
-  return kExitOk;
+  return WriteOptionalPicture("sweep", o.picture, [&] { DrawHeatMap(o.picture, spec, rows); });
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "api/json_codec.hpp"
 #include "server/cli/command.hpp"
 #include "server/cli/output_file.hpp"
+#include "server/cli/picture.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/ranges.hpp"
 #include "server/cli/run_record.hpp"
@@ -140,16 +141,8 @@ int RunTerrainSuiteCommand(const TerrainSuiteOptions& o) {
   PrintTable(spec, result, stdout);
   std::printf("%zu walks in %.1f s on %d worker%s -> %s\n", walks, wall, workers,
               workers == 1 ? "" : "s", o.json.c_str());
-  if (!o.picture.empty()) {
-    try {
-      DrawPicture(o.picture, spec, result);
-      std::printf("picture -> %s\n", o.picture.c_str());
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "hexapod terrain-suite: no picture: %s\n", e.what());
-      return kExitFailure;
-    }
-  }
-  return kExitOk;
+  return WriteOptionalPicture("terrain-suite", o.picture,
+                              [&] { DrawPicture(o.picture, spec, result); });
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "server/cli/data_file.hpp"
 #include "server/cli/joint_specs.hpp"
 #include "server/cli/output_file.hpp"
+#include "server/cli/picture.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/run_record.hpp"
 #include "server/plot/plot.hpp"
@@ -182,15 +183,9 @@ int RunTrain(const TrainOptions& o) {
     json.stream() << summary.dump(2) << '\n';
     json.Commit();
   }
-  if (!o.picture.empty()) {
-    try {
-      jobs.size() == 1 ? DrawJoint(o.picture, jobs[0]) : DrawSummary(o.picture, jobs);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "hexapod train: no picture: %s\n", e.what());
-      return kExitFailure;
-    }
-  }
-  return kExitOk;
+  return WriteOptionalPicture("train", o.picture, [&] {
+    jobs.size() == 1 ? DrawJoint(o.picture, jobs[0]) : DrawSummary(o.picture, jobs);
+  });
 }
 
 }  // namespace

@@ -52,7 +52,9 @@ std::string Quote(const std::string& text) {
 }
 
 void RunGnuplot(const std::string& script) {
-  std::FILE* pipe = popen("gnuplot 2>&1", "w");
+  // gnuplot writes a plot whose output file it could not open to stdout: discard that, keep
+  // its messages on stderr.
+  std::FILE* pipe = popen("gnuplot >/dev/null", "w");
   if (pipe == nullptr) throw std::runtime_error("cannot start gnuplot");
   std::fwrite(script.data(), 1, script.size(), pipe);
   const int status = pclose(pipe);

@@ -129,6 +129,11 @@ run sweep --kp 1:3:1 --ki 0.5:1:0.5 --seconds 1 --out sw2.csv --workers 2
 check "sweep with 2 workers gives the same CSV" cmp -s sw1.csv sw2.csv
 run sweep --kp 1:3:1 --ki 0.5:1:0.5 --seconds 1 --out sw3.csv --picture sw.png
 check "sweep draws a PNG heat map" test "$(head -c 4 sw.png | tail -c 3)" = "PNG"
+run sweep --kp 1:3:1 --ki 0.5:1:0.5 --seconds 1 --out sw4.csv --picture no/such/dir/sw.png
+check "an unwritable picture exits 1" test "$rc" -eq 1
+check "an unwritable picture still leaves the CSV" cmp -s sw1.csv sw4.csv
+check "an unwritable picture says so" grep -q "no picture" err.txt
+check "an unwritable picture sends no image to stdout" test "$(wc -c <out.txt)" -lt 2000
 for args in "--kp 3:1:1" "--kp 1:3:0" "--ki 1:2" "--kp x:2:1" "--kd -1" "--seconds 0"; do
   rm -f bad.csv bad.csv.partial
   # shellcheck disable=SC2086
