@@ -131,22 +131,14 @@ int RunSimulate(const SimulateOptions& o) {
     return kExitBadInput;
   }
 
-  const auto total_steps =
-      static_cast<std::int64_t>(std::llround(o.seconds / scenario.physics.dt_s));
-  MetricsAccumulator metrics(
-      MetricsOptions{.fall_arm_clear_s = scenario.start == StartPose::kLying ? 0.5 : 0.0});
-  metrics.Reserve(static_cast<std::size_t>(total_steps) + 1);
   ProgressBar progress("simulate", o.seconds, "s");
   if (recorder) recorder->Record(*sim);
-  metrics.Add(sim->Sample());
-  while (sim->steps() < total_steps && sim->Step()) {
-    if (recorder) recorder->Record(*sim);
-    metrics.Add(sim->Sample());
-    if (o.seconds > 3.0) progress.Update(sim->time_s());
-  }
+  const GaitMetrics m = RunWalk(*sim, o.seconds, [&](const Simulation& s) {
+    if (recorder) recorder->Record(s);
+    if (o.seconds > 3.0) progress.Update(s.time_s());
+  });
   progress.Finish();
 
-  const GaitMetrics m = metrics.Compute();
   nlohmann::json doc = api::ToJson(m);
   doc["run"] = SimulateRecord(o, scenario);
   doc["completed"] = !sim->divergence().has_value();

@@ -1,5 +1,6 @@
 #include "sim/engine/simulation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -136,6 +137,27 @@ MetricsSample Simulation::Sample() const {
   }
   m.body_ground_contact = sensors_.body_ground_contact;
   return m;
+}
+
+MetricsOptions MetricsOptionsFor(const Scenario& scenario) {
+  MetricsOptions options;
+  options.fall_arm_clear_s = scenario.start == StartPose::kLying ? 0.5 : 0.0;
+  return options;
+}
+
+GaitMetrics RunWalk(Simulation& sim, double seconds,
+                    const std::function<void(const Simulation&)>& each_step) {
+  const auto total_steps =
+      static_cast<std::int64_t>(std::llround(seconds / sim.scenario().physics.dt_s));
+  MetricsAccumulator metrics(MetricsOptionsFor(sim.scenario()));
+  metrics.Reserve(static_cast<std::size_t>(std::max<std::int64_t>(total_steps - sim.steps(), 0)) +
+                  1);
+  metrics.Add(sim.Sample());
+  while (sim.steps() < total_steps && sim.Step()) {
+    metrics.Add(sim.Sample());
+    if (each_step) each_step(sim);
+  }
+  return metrics.Compute();
 }
 
 }  // namespace hexapod

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -95,5 +96,14 @@ class Simulation {
 
 /// The stance START pose on every leg, or the lying pose, as the world's initial pose.
 InitialPose MakeInitialPose(const Scenario& scenario);
+
+/// Metrics settings that fit the scenario: from lying, falls count once the body is up.
+MetricsOptions MetricsOptionsFor(const Scenario& scenario);
+
+/// The walk loop every command shares: steps `sim` until `seconds` of simulated time have passed
+/// (or it diverges), with the metrics of every step from the current one on; `each_step` runs
+/// after every step (recording, progress, traces).
+GaitMetrics RunWalk(Simulation& sim, double seconds,
+                    const std::function<void(const Simulation&)>& each_step = {});
 
 }  // namespace hexapod

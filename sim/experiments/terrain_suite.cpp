@@ -59,16 +59,9 @@ TerrainSpec TerrainSuiteSpec::TerrainFor(double height_m, std::uint32_t seed) co
 TerrainWalk RunTerrainWalk(const Scenario& scenario, double seconds) {
   // The same loop as `hexapod simulate`, so any walk can be replayed there.
   Simulation sim(scenario);
-  const auto total_steps = static_cast<std::int64_t>(std::llround(seconds / scenario.physics.dt_s));
-  MetricsAccumulator metrics(
-      MetricsOptions{.fall_arm_clear_s = scenario.start == StartPose::kLying ? 0.5 : 0.0});
-  metrics.Reserve(static_cast<std::size_t>(total_steps) + 1);
-  metrics.Add(sim.Sample());
-  while (sim.steps() < total_steps && sim.Step()) metrics.Add(sim.Sample());
-
   TerrainWalk w;
   w.terrain = scenario.terrain;
-  w.metrics = metrics.Compute();
+  w.metrics = RunWalk(sim, seconds);
   w.distance_m = w.metrics.distance_m;
   w.speed_m_per_min = w.metrics.duration_s > 0.0 ? 60.0 * w.distance_m / w.metrics.duration_s : 0.0;
   w.heading_change_deg = w.metrics.heading_change_deg;

@@ -30,26 +30,20 @@ struct Trace {
 // Steps one run, keeping the traces of the joints of interest and the metrics.
 GaitMetrics Run(Simulation& sim, double seconds, const std::vector<int>& joints,
                 std::map<int, Trace>& traces) {
-  MetricsAccumulator metrics(
-      MetricsOptions{.fall_arm_clear_s = sim.scenario().start == StartPose::kLying ? 0.5 : 0.0});
-  const auto steps = static_cast<std::int64_t>(std::llround(seconds / sim.scenario().physics.dt_s));
-  metrics.Reserve(static_cast<std::size_t>(steps) + 1);
+  const auto steps = static_cast<std::size_t>(std::llround(seconds / sim.scenario().physics.dt_s));
   for (int j : joints) {
-    traces[j].angle.reserve(static_cast<std::size_t>(steps));
-    traces[j].torque.reserve(static_cast<std::size_t>(steps));
-    traces[j].fz.reserve(static_cast<std::size_t>(steps));
+    traces[j].angle.reserve(steps);
+    traces[j].torque.reserve(steps);
+    traces[j].fz.reserve(steps);
   }
-  metrics.Add(sim.Sample());
-  while (sim.steps() < steps && sim.Step()) {
-    metrics.Add(sim.Sample());
+  return RunWalk(sim, seconds, [&](const Simulation& s) {
     for (int j : joints) {
       Trace& t = traces[j];
-      t.angle.push_back(RadToDeg(sim.sensors().angle[j]));
-      t.torque.push_back(sim.sensors().applied_torque[j]);
-      t.fz.push_back(sim.sensors().foot_force[LegOf(j)].z());
+      t.angle.push_back(RadToDeg(s.sensors().angle[j]));
+      t.torque.push_back(s.sensors().applied_torque[j]);
+      t.fz.push_back(s.sensors().foot_force[LegOf(j)].z());
     }
-  }
-  return metrics.Compute();
+  });
 }
 
 // Touchdowns of a foot: Fz rising through the threshold after at least 0.05 s in the air.
@@ -93,7 +87,8 @@ std::vector<double> MeanProfile(const std::vector<double>& signal,
   return profile;
 }
 
-ProfileComparison CompareProfiles(const std::vector<double>& base, const std::vector<double>& base_fz,
+ProfileComparison CompareProfiles(const std::vector<double>& base,
+                                  const std::vector<double>& base_fz,
                                   const std::vector<double>& swapped,
                                   const std::vector<double>& swapped_fz, double dt_s) {
   ProfileComparison c;

@@ -9,16 +9,11 @@
 namespace hexapod {
 namespace {
 
-GaitMetrics RunFor(Simulation& sim, double seconds, MetricsOptions options = {}) {
-  MetricsAccumulator metrics(options);
-  metrics.Add(sim.Sample());
-  const auto steps = static_cast<std::int64_t>(seconds / sim.scenario().physics.dt_s);
-  while (sim.steps() < steps) {
-    EXPECT_TRUE(sim.Step()) << sim.divergence()->reason;
-    if (sim.divergence()) break;
-    metrics.Add(sim.Sample());
-  }
-  return metrics.Compute();
+// Runs to `seconds` of simulated time; a divergence fails the test.
+GaitMetrics RunFor(Simulation& sim, double seconds) {
+  const GaitMetrics m = RunWalk(sim, seconds);
+  EXPECT_FALSE(sim.divergence().has_value()) << sim.divergence()->reason;
+  return m;
 }
 
 std::string RecordCsv(const Scenario& scenario, double seconds) {
