@@ -105,21 +105,16 @@ SolverFigures MeasureSolver(Solver solver, double seconds) {
   Simulation sim(scenario);
   std::ofstream sink("/dev/null");
   CsvRecorder recorder(sink, 1);
-  MetricsAccumulator metrics;
-  const auto steps = static_cast<std::int64_t>(seconds / scenario.physics.dt_s);
-  metrics.Reserve(static_cast<std::size_t>(steps));
   ProgressBar progress(std::string("bench ") + std::string(SolverName(solver)), seconds, "s");
+  // Exactly what `hexapod simulate --csv` runs, metrics computed at the end included.
   const auto t0 = std::chrono::steady_clock::now();
-  while (sim.steps() < steps && sim.Step()) {
-    recorder.Record(sim);
-    metrics.Add(sim.Sample());
-    progress.Update(sim.time_s());
-  }
-  const GaitMetrics m = metrics.Compute();  // part of a run's cost, once at the end
+  RunWalk(sim, seconds, [&](const Simulation& s) {
+    recorder.Record(s);
+    progress.Update(s.time_s());
+  });
   recorder.Flush();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.Finish();
-  (void)m;
   SolverFigures f;
   f.steps = sim.steps();
   f.divergence = sim.divergence();
