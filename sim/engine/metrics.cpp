@@ -25,23 +25,15 @@ struct Period {
 
 using Touchdowns = std::array<std::vector<double>, kLegCount>;
 
-// Touchdown times per leg (ascending). A rising edge counts only after min_air_s off the ground,
-// measured from the first sample out of contact, so chatter never makes a touchdown. A foot that
-// starts on the ground has no touchdown until it has lifted; one that starts in the air has been
-// off since the first sample.
+// Touchdown times per leg (ascending), by TouchdownIndices' rule.
 Touchdowns FindTouchdowns(const std::vector<MetricsSample>& samples, double min_air_s) {
   Touchdowns touchdowns;
+  std::vector<double> t(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) t[i] = samples[i].t_s;
+  std::vector<bool> contact(samples.size());
   for (int leg = 0; leg < kLegCount; ++leg) {
-    std::optional<double> off_since;
-    if (!samples.front().contact[leg]) off_since = samples.front().t_s;
-    for (const MetricsSample& s : samples) {
-      if (!s.contact[leg]) {
-        if (!off_since) off_since = s.t_s;
-      } else if (off_since) {
-        if (s.t_s - *off_since >= min_air_s - kTimeEps) touchdowns[leg].push_back(s.t_s);
-        off_since.reset();
-      }
-    }
+    for (std::size_t i = 0; i < samples.size(); ++i) contact[i] = samples[i].contact[leg];
+    for (std::size_t i : TouchdownIndices(contact, t, min_air_s)) touchdowns[leg].push_back(t[i]);
   }
   return touchdowns;
 }
@@ -153,6 +145,21 @@ void DetectFall(const std::vector<MetricsSample>& samples, double arm_clear_s, G
 }
 
 }  // namespace
+
+std::vector<std::size_t> TouchdownIndices(const std::vector<bool>& contact,
+                                          const std::vector<double>& t_s, double min_air_s) {
+  std::vector<std::size_t> touchdowns;
+  std::optional<double> off_since;
+  for (std::size_t i = 0; i < contact.size() && i < t_s.size(); ++i) {
+    if (!contact[i]) {
+      if (!off_since) off_since = t_s[i];
+    } else if (off_since) {
+      if (t_s[i] - *off_since >= min_air_s - kTimeEps) touchdowns.push_back(i);
+      off_since.reset();
+    }
+  }
+  return touchdowns;
+}
 
 MetricsAccumulator::MetricsAccumulator(MetricsOptions options) : options_(options) {}
 

@@ -64,6 +64,13 @@ struct GaitMetrics {
   std::array<double, kLegCount> stance_load_n{};  ///< mean Fz per leg while in contact
 };
 
+/// Indices i at which a foot touches down in a contact sequence sampled at times t_s[i]: a rising
+/// edge after the foot was off the ground at least `min_air_s`, counted from its first sample
+/// off (so chatter is no step). A foot that starts on the ground touches down only after it has
+/// lifted. The metrics' rule, for anyone who needs the same steps.
+std::vector<std::size_t> TouchdownIndices(const std::vector<bool>& contact,
+                                          const std::vector<double>& t_s, double min_air_s);
+
 /// Collects samples step by step (cheap: one small struct per step) and computes the metrics.
 class MetricsAccumulator {
  public:

@@ -25,6 +25,7 @@ double Correlation(const double* a, const double* b, std::size_t n) {
 
 struct Trace {
   std::vector<double> angle, torque, fz;
+  std::vector<bool> contact;  // the joint's foot, as the sensors (and the metrics) see it
 };
 
 // Steps one run, keeping the traces of the joints of interest and the metrics.
@@ -42,25 +43,16 @@ GaitMetrics Run(Simulation& sim, double seconds, const std::vector<int>& joints,
       t.angle.push_back(RadToDeg(s.sensors().angle[j]));
       t.torque.push_back(s.sensors().applied_torque[j]);
       t.fz.push_back(s.sensors().foot_force[LegOf(j)].z());
+      t.contact.push_back(s.sensors().foot_contact[LegOf(j)]);
     }
   });
 }
 
-// Touchdowns of a foot: Fz rising through the threshold after at least 0.05 s in the air.
-std::vector<std::size_t> Touchdowns(const std::vector<double>& fz, double dt_s) {
-  constexpr double kThreshold = 0.01;  // N, PhysicsConfig's default contact threshold
-  const auto min_air = static_cast<std::size_t>(std::ceil(0.05 / dt_s));
-  std::vector<std::size_t> t;
-  std::size_t air = 0;
-  for (std::size_t i = 0; i < fz.size(); ++i) {
-    if (fz[i] > kThreshold) {
-      if (air >= min_air) t.push_back(i);
-      air = 0;
-    } else {
-      ++air;
-    }
-  }
-  return t;
+// Step indices at which the foot touches down, by the gait metrics' rule.
+std::vector<std::size_t> Touchdowns(const std::vector<bool>& contact, double dt_s) {
+  std::vector<double> t(contact.size());
+  for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i + 1) * dt_s;
+  return TouchdownIndices(contact, t, MetricsOptions{}.min_air_s);
 }
 
 // Mean over the cycles of the second half of the run, on kProfileBins phase bins.
@@ -88,12 +80,12 @@ std::vector<double> MeanProfile(const std::vector<double>& signal,
 }
 
 ProfileComparison CompareProfiles(const std::vector<double>& base,
-                                  const std::vector<double>& base_fz,
+                                  const std::vector<std::size_t>& base_touchdowns,
                                   const std::vector<double>& swapped,
-                                  const std::vector<double>& swapped_fz, double dt_s) {
+                                  const std::vector<std::size_t>& swapped_touchdowns) {
   ProfileComparison c;
-  c.baseline_profile = MeanProfile(base, Touchdowns(base_fz, dt_s), c.baseline_cycles);
-  c.swapped_profile = MeanProfile(swapped, Touchdowns(swapped_fz, dt_s), c.swapped_cycles);
+  c.baseline_profile = MeanProfile(base, base_touchdowns, c.baseline_cycles);
+  c.swapped_profile = MeanProfile(swapped, swapped_touchdowns, c.swapped_cycles);
   if (c.baseline_cycles == 0 || c.swapped_cycles == 0) return c;
   const std::size_t n = c.baseline_profile.size();
   c.correlation = Correlation(c.baseline_profile.data(), c.swapped_profile.data(), n);
@@ -161,9 +153,11 @@ WalkComparison CompareWalks(const Scenario& scenario, double seconds,
     c.foot_fz = CompareSeries(base[j].fz, swapped[j].fz, out.dt_s);
     const Trace& b = base[j];
     const Trace& w = swapped[j];
-    c.angle_profile = CompareProfiles(b.angle, b.fz, w.angle, w.fz, out.dt_s);
-    c.torque_profile = CompareProfiles(b.torque, b.fz, w.torque, w.fz, out.dt_s);
-    c.foot_fz_profile = CompareProfiles(b.fz, b.fz, w.fz, w.fz, out.dt_s);
+    const auto b_down = Touchdowns(b.contact, out.dt_s);
+    const auto w_down = Touchdowns(w.contact, out.dt_s);
+    c.angle_profile = CompareProfiles(b.angle, b_down, w.angle, w_down);
+    c.torque_profile = CompareProfiles(b.torque, b_down, w.torque, w_down);
+    c.foot_fz_profile = CompareProfiles(b.fz, b_down, w.fz, w_down);
     c.baseline_angle_deg = std::move(base[j].angle);
     c.swapped_angle_deg = std::move(swapped[j].angle);
     c.baseline_torque_nm = std::move(base[j].torque);
