@@ -28,11 +28,11 @@ nlohmann::json ToJson(const LimbRigSpec& rig) {
 }
 
 nlohmann::json ToJson(const PidGains& g) {
-  return {{"kp", g.kp},
-          {"ki", g.ki},
-          {"kd", g.kd},
-          {"torque_limit", Optional(g.torque_limit)},
-          {"integral_limit", Optional(g.integral_limit)}};
+  // Limits left out mean "no clamp" (api/schemas/gains.json), as in a request.
+  nlohmann::json j = {{"kp", g.kp}, {"ki", g.ki}, {"kd", g.kd}};
+  if (g.torque_limit) j["torque_limit"] = *g.torque_limit;
+  if (g.integral_limit) j["integral_limit"] = *g.integral_limit;
+  return j;
 }
 
 nlohmann::json ToJson(const GridAxis& a) {

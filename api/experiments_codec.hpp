@@ -9,6 +9,7 @@ namespace hexapod::api {
 
 nlohmann::json ToJson(const StepResponseSummary& s);
 nlohmann::json ToJson(const LimbRigSpec& rig);
+/// {kp, ki, kd[, torque_limit][, integral_limit]} (api/schemas/gains.json).
 nlohmann::json ToJson(const PidGains& gains);
 nlohmann::json ToJson(const GridAxis& axis);
 

@@ -168,6 +168,51 @@ json ToJson(const TerrainSpec& t) {
   return j;
 }
 
+TerrainSpec TerrainSpecFromJson(const json& j, const std::string& path) {
+  if (!j.is_object()) throw CodecError(path + ": expected a JSON object");
+  if (!j.contains("kind") || !j["kind"].is_string()) {
+    throw CodecError(path + ".kind: expected \"flat\", \"boxes\", \"heightfield\" or \"slope\"");
+  }
+  TerrainSpec t;
+  const std::string kind = j["kind"].get<std::string>();
+  std::set<std::string> keys{"kind"};
+  if (kind == "flat") {
+    t.kind = TerrainKind::kFlat;
+  } else if (kind == "boxes") {
+    t.kind = TerrainKind::kBoxes;
+    keys.insert({"height_m", "seed", "density_per_m2", "box_size_m"});
+  } else if (kind == "heightfield") {
+    t.kind = TerrainKind::kHeightField;
+    keys.insert({"height_m", "seed", "cell_m"});
+  } else if (kind == "slope") {
+    t.kind = TerrainKind::kSlope;
+    keys.insert("slope_deg");
+  } else {
+    throw CodecError(path + ".kind: expected flat, boxes, heightfield or slope, got '" + kind +
+                     "'");
+  }
+  RejectUnknownKeys(j, keys, path + " (" + kind + ")");
+  if (j.contains("height_m")) t.height_m = Number(j["height_m"], path + ".height_m");
+  if (j.contains("density_per_m2"))
+    t.density_per_m2 = Number(j["density_per_m2"], path + ".density_per_m2");
+  if (j.contains("box_size_m")) t.box_size_m = Number(j["box_size_m"], path + ".box_size_m");
+  if (j.contains("cell_m")) t.cell_m = Number(j["cell_m"], path + ".cell_m");
+  if (j.contains("slope_deg")) t.slope_deg = Number(j["slope_deg"], path + ".slope_deg");
+  if (j.contains("seed")) {
+    const json& s = j["seed"];
+    if (!s.is_number_unsigned() || s.get<std::uint64_t>() > 0xffffffffULL) {
+      throw CodecError(path + ".seed: expected an integer in [0, 4294967295], got " + s.dump());
+    }
+    t.seed = s.get<std::uint32_t>();
+  }
+  try {
+    t.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw CodecError(path + ": " + e.what());
+  }
+  return t;
+}
+
 json ToJson(const TerrainWalk& w) {
   const GaitMetrics& m = w.metrics;
   return {{"height_m", w.height_m},

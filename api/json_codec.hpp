@@ -35,6 +35,9 @@ nlohmann::json ParseJson(std::string_view text, const std::string& what);
 /// {"kind", then the parameters of that kind: height_m, seed, density_per_m2, box_size_m,
 /// cell_m, slope_deg}.
 nlohmann::json ToJson(const TerrainSpec& t);
+/// The inverse of ToJson(TerrainSpec): parameters left out keep their defaults; keys of another
+/// kind, bad values (TerrainSpec::Validate) are CodecErrors naming `path`.
+TerrainSpec TerrainSpecFromJson(const nlohmann::json& j, const std::string& path = "terrain");
 /// One suite walk: height_m, seed, passed, fell, fall_time_s, diverged, divergence,
 /// distance_m, speed_m_per_min, heading_change_deg, lateral_drift_m_per_m, max_tilt_deg,
 /// min_body_height_m, mean_body_height_m, cycle_period_s.

@@ -1,3 +1,9 @@
+# Beast (HTTP/WebSocket, header-only), spdlog (logs) and SQLite (the store) for the server and the
+# server benchmark's clients.
+find_package(Boost 1.81 REQUIRED CONFIG)
+find_package(spdlog REQUIRED)
+find_package(SQLite3 REQUIRED)
+
 set(version_header ${CMAKE_CURRENT_BINARY_DIR}/generated/server/version.hpp)
 add_custom_target(hexapod_version
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
@@ -8,18 +14,61 @@ add_custom_target(hexapod_version
 add_library(hexapod_plot plot/plot.cpp)
 hexapod_target_defaults(hexapod_plot)
 
+# The CLI's text formats and data files, shared by the subcommands and the job runners.
+add_library(hexapod_cli_util cli/joint_specs.cpp cli/ranges.cpp cli/terrain_spec.cpp
+                             cli/data_file.cpp)
+target_link_libraries(hexapod_cli_util PUBLIC hexapod_api hexapod_experiments OpenSSL::Crypto)
+hexapod_target_defaults(hexapod_cli_util)
+
+# Batch jobs (docs/jobs.md): `hexapod run` and the server's JobManager call the same RunJob(); the
+# subcommands share each kind's core with it.
+add_library(hexapod_jobs jobs/job_runner.cpp jobs/job_support.cpp jobs/simulate_job.cpp
+                         jobs/limb_jobs.cpp jobs/terrain_suite_job.cpp jobs/record_job.cpp
+                         jobs/lcnn_jobs.cpp jobs/evolve_job.cpp)
+target_link_libraries(hexapod_jobs PUBLIC hexapod_cli_util hexapod_api hexapod_experiments
+                                          hexapod_plot Threads::Threads)
+target_include_directories(hexapod_jobs PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(hexapod_jobs hexapod_version)
+hexapod_target_defaults(hexapod_jobs)
+
 add_library(hexapod_cli cli/progress.cpp cli/simulate_command.cpp cli/bench_command.cpp
-                        cli/joint_specs.cpp cli/ranges.cpp cli/sweep_command.cpp
-                        cli/step_response_command.cpp cli/terrain_spec.cpp
-                        cli/terrain_suite_command.cpp cli/data_file.cpp cli/record_command.cpp
+                        cli/sweep_command.cpp cli/step_response_command.cpp
+                        cli/terrain_suite_command.cpp cli/record_command.cpp
                         cli/train_command.cpp cli/study_command.cpp cli/compare_command.cpp
-                        cli/evolve_command.cpp)
-target_link_libraries(hexapod_cli PUBLIC hexapod_api hexapod_experiments hexapod_plot CLI11::CLI11
-                                         OpenSSL::Crypto Threads::Threads)
+                        cli/evolve_command.cpp cli/run_command.cpp
+                        cli/server_bench.cpp cli/walk_options.cpp cli/render_command.cpp
+                        cli/render_bench.cpp)
+target_link_libraries(hexapod_cli PUBLIC hexapod_jobs hexapod_api hexapod_experiments hexapod_plot
+                                         hexapod_render CLI11::CLI11 OpenSSL::Crypto
+                                         Threads::Threads Boost::headers)
 target_include_directories(hexapod_cli PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 add_dependencies(hexapod_cli hexapod_version)
 hexapod_target_defaults(hexapod_cli)
 
-add_executable(hexapod main.cpp)
-target_link_libraries(hexapod PRIVATE hexapod_cli)
+# The server (issue 6): Beast HTTP/WebSocket, SQLite store, sessions, jobs, models.
+set(openapi_source ${CMAKE_CURRENT_BINARY_DIR}/generated/server/openapi_text.cpp)
+add_custom_command(
+  OUTPUT ${openapi_source}
+  COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/api/openapi.yaml -DOUT=${openapi_source}
+          -DNAME=OpenApiText -DNAMESPACE=hexapod::server -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/api/openapi.yaml ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  COMMENT "Embedding api/openapi.yaml"
+  VERBATIM)
+add_library(hexapod_server auth.cpp store.cpp http_util.cpp router.cpp websocket_session.cpp
+                           http_session.cpp listener.cpp session_runner.cpp session_manager.cpp
+                           model_library.cpp job_manager.cpp render_worker.cpp routes_system.cpp
+                           routes_sessions.cpp routes_jobs.cpp routes_models.cpp server.cpp
+                           ${openapi_source})
+target_link_libraries(hexapod_server PUBLIC hexapod_api hexapod_jobs hexapod_render Boost::headers spdlog::spdlog
+                                            SQLite::SQLite3 OpenSSL::Crypto Threads::Threads)
+target_include_directories(hexapod_server PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# Beast asserts on some malformed input (notes/pitfalls.md): a client-facing build never has them.
+target_compile_definitions(hexapod_server PRIVATE NDEBUG
+                           HEXAPOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(hexapod_server hexapod_version)
+hexapod_target_defaults(hexapod_server)
+
+# serve lives with main: the CLI library stays below the server.
+add_executable(hexapod main.cpp cli/serve_command.cpp)
+target_link_libraries(hexapod PRIVATE hexapod_cli hexapod_server)
 hexapod_target_defaults(hexapod)

@@ -15,11 +15,12 @@ int main(int argc, char** argv) {
       "--version", std::string("hexapod ") + hexapod::kVersion + " (" + hexapod::kGitHash + ")");
   app.require_subcommand(1);
   hexapod::api::RegisterLcnnControllerKind();  // "lcnn:MODEL.json" for --joint
-  const Command commands[] = {AddSimulateCommand(app),     AddRecordCommand(app),
-                              AddTrainCommand(app),        AddStudyCommand(app),
-                              AddCompareCommand(app),      AddSweepCommand(app),
-                              AddStepResponseCommand(app), AddTerrainSuiteCommand(app),
-                              AddEvolveCommand(app),       AddBenchCommand(app)};
+  const Command commands[] = {
+      AddSimulateCommand(app),     AddRecordCommand(app),       AddTrainCommand(app),
+      AddStudyCommand(app),        AddCompareCommand(app),      AddSweepCommand(app),
+      AddStepResponseCommand(app), AddTerrainSuiteCommand(app), AddEvolveCommand(app),
+      AddRenderCommand(app),       AddBenchCommand(app),        AddRunCommand(app),
+      AddServeCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -17,6 +17,9 @@ add_executable(hexapod_tests
   cli/terrain_spec_test.cpp
   learn/lcnn_test.cpp
   evolve/optimizer_test.cpp
+  evolve/fitness_test.cpp
+  experiments/robot_evolution_test.cpp
+  api/evolution_codec_test.cpp
   api/lcnn_codec_test.cpp
   experiments/walk_comparison_test.cpp
   experiments/lcnn_walk_test.cpp
@@ -24,17 +27,59 @@ add_executable(hexapod_tests
   sim/training_data_test.cpp
   learn/trainer_test.cpp
   api/json_codec_test.cpp
+  api/schema_test.cpp
+  jobs/job_runner_test.cpp
+  jobs/evolve_job_test.cpp
   cli/joint_specs_test.cpp
   layering_test.cpp
+  server/server_parts_test.cpp
 )
-target_link_libraries(hexapod_tests PRIVATE hexapod_cli GTest::gtest_main)
+target_link_libraries(hexapod_tests PRIVATE hexapod_cli hexapod_server GTest::gtest_main)
 target_compile_definitions(hexapod_tests PRIVATE HEXAPOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hexapod_target_defaults(hexapod_tests)
 include(GoogleTest)
 gtest_discover_tests(hexapod_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# sim/render (docs/render.md): scenes, cameras, the palette, real OSMesa frames (headless
+# llvmpipe), JPEG decoded with TurboJPEG, PNG read back with libpng.
+find_package(PNG REQUIRED)
+add_executable(hexapod_render_tests render/scene_test.cpp render/camera_test.cpp
+                                    render/palette_test.cpp render/codec_test.cpp
+                                    render/renderer_test.cpp)
+target_link_libraries(hexapod_render_tests PRIVATE hexapod_render GTest::gtest_main
+                                                   PkgConfig::TURBOJPEG PNG::PNG
+                                                   nlohmann_json::nlohmann_json)
+target_compile_definitions(hexapod_render_tests PRIVATE HEXAPOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+hexapod_target_defaults(hexapod_render_tests)
+gtest_discover_tests(hexapod_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The CLI as a user runs it: exit codes, outputs, bad input.
 add_test(NAME cli_contract
          COMMAND ${CMAKE_COMMAND} -E env HEXAPOD=$<TARGET_FILE:hexapod>
                  bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_contract_test.sh)
 set_tests_properties(cli_contract PROPERTIES TIMEOUT 900)
+# `hexapod run` on every docs/examples/jobs spec: results, artifacts, the CLI's numbers, bad specs.
+add_test(NAME cli_jobs
+         COMMAND ${CMAKE_COMMAND} -E env HEXAPOD=$<TARGET_FILE:hexapod>
+                 bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/jobs_test.sh)
+set_tests_properties(cli_jobs PROPERTIES TIMEOUT 900)
+
+# The API description: api/openapi.yaml lints clean (Redocly CLI, installed into tools/node by
+# .ci/install-deps), and the response checker the server tests use passes its self-test.
+add_test(NAME api_openapi_lint
+         COMMAND ${CMAKE_COMMAND} -E env REDOCLY_TELEMETRY=off REDOCLY_SUPPRESS_UPDATE_NOTICE=true
+                 ${PROJECT_SOURCE_DIR}/tools/node/node_modules/.bin/redocly lint
+                 --config ${PROJECT_SOURCE_DIR}/redocly.yaml ${PROJECT_SOURCE_DIR}/api/openapi.yaml)
+add_test(NAME api_openapi_check
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/openapi_check_test.py)
+set_tests_properties(api_openapi_lint api_openapi_check PROPERTIES TIMEOUT 120)
+
+# The server as clients use it: real HTTP and WebSocket clients (Debian's python3-requests and
+# python3-websockets) against `hexapod serve` on 127.0.0.1, responses checked against openapi.yaml.
+foreach(suite api auth persistence docs)
+  add_test(NAME server_${suite}
+           COMMAND ${CMAKE_COMMAND} -E env HEXAPOD=$<TARGET_FILE:hexapod>
+                   PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/server PYTHONDONTWRITEBYTECODE=1
+                   /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/${suite}_test.py)
+  set_tests_properties(server_${suite} PROPERTIES TIMEOUT 900)
+endforeach()

@@ -1,6 +1,6 @@
 // The layering rules, checked on the source tree: sim/ is a library with no knowledge of the
-// API, the server or their dependencies; ODE stays inside sim/physics' sources; GL inside
-// sim/render.
+// API, the server or their dependencies; ODE stays inside sim/physics' sources; GL and the image
+// encoders inside sim/render's sources, on which the rest of sim/ does not depend.
 
 #include <gtest/gtest.h>
 
@@ -33,8 +33,14 @@ const std::vector<Rule>& Rules() {
        std::regex("(boost|nlohmann|api|server)/.*")},
       {"only sources under sim/physics/ may include ODE",
        std::regex("(?!sim/physics/.*\\.(cpp|cc)$).*"), std::regex("ode/.*")},
-      {"only files under sim/render/ may include GL or OSMesa", std::regex("(?!sim/render/).*"),
-       std::regex("(GL/.*|.*osmesa.*)", std::regex::icase)},
+      {"only sources under sim/render/ may include GL or OSMesa (its headers expose no GL)",
+       std::regex("(?!sim/render/.*\\.(cpp|cc)$).*"),
+       std::regex("(GL/.*|EGL/.*|GLFW/.*|(?!sim/render/).*osmesa.*)", std::regex::icase)},
+      {"nothing else in sim/ depends on sim/render", std::regex("sim/(?!render/).*"),
+       std::regex("sim/render/.*")},
+      {"only sim/render/ sources encode images (tests may decode)",
+       std::regex("(?!sim/render/.*\\.(cpp|cc)$|tests/).*"),
+       std::regex("(turbojpeg\\.h|png\\.h|jpeglib\\.h)")},
   };
   return rules;
 }
@@ -96,6 +102,16 @@ TEST(Layering, RulesMatchTheIntendedFiles) {
   EXPECT_TRUE(applies(2, "sim/engine/recorder.cpp", "GL/osmesa.h"));
   EXPECT_TRUE(applies(2, "server/main.cpp", "OSMesa.h"));
   EXPECT_FALSE(applies(2, "sim/render/offscreen.cpp", "GL/gl.h"));
+  EXPECT_TRUE(applies(2, "sim/render/renderer.hpp", "GL/gl.h"));
+  EXPECT_TRUE(applies(2, "tests/render/renderer_test.cpp", "GL/osmesa.h"));
+  EXPECT_FALSE(applies(2, "server/cli/render_command.cpp", "sim/render/osmesa_renderer.hpp"));
+  EXPECT_TRUE(applies(3, "sim/engine/simulation.hpp", "sim/render/scene.hpp"));
+  EXPECT_FALSE(applies(3, "sim/render/scene.cpp", "sim/render/scene.hpp"));
+  EXPECT_FALSE(applies(3, "server/cli/render_command.cpp", "sim/render/scene.hpp"));
+  EXPECT_TRUE(applies(4, "server/cli/render_command.cpp", "turbojpeg.h"));
+  EXPECT_TRUE(applies(4, "sim/render/image_codec.hpp", "png.h"));
+  EXPECT_FALSE(applies(4, "sim/render/image_codec.cpp", "png.h"));
+  EXPECT_FALSE(applies(4, "tests/render/codec_test.cpp", "turbojpeg.h"));
 }
 
 TEST(Layering, SourceTreeFollowsTheRules) {

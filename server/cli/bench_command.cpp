@@ -11,7 +11,9 @@
 #include <thread>
 
 #include "server/cli/command.hpp"
+#include "server/cli/server_bench.hpp"
 #include "server/cli/progress.hpp"
+#include "server/cli/render_bench.hpp"
 #include "server/cli/run_record.hpp"
 #include "sim/control/lcnn_controller.hpp"
 #include "sim/engine/recorder.hpp"
@@ -24,7 +26,13 @@ struct BenchOptions {
   double seconds = 20.0;
   std::vector<std::string> solvers = {"step", "quick"};
   int lcnn_epochs = 5000;
+  int render_frames = 200;
   bool json = false;
+  int server_sessions = 20;
+  double server_hz = 50.0;
+  double server_seconds = 10.0;
+  int frame_sessions = 10;
+  double frame_fps = 15.0;
 };
 
 struct LcnnFigures {
@@ -148,6 +156,21 @@ int RunBench(const BenchOptions& o) {
         {"forward_ns", f.forward_ns}, {"clusters", 16},           {"inputs", 6},
         {"train_s", f.train_s},       {"train_epochs", f.epochs}, {"train_rows", f.rows}};
   }
+  // Before the server benchmark starts threads: it sets LP_NUM_THREADS.
+  if (o.render_frames > 0) doc["render"] = RunRenderBench(o.render_frames);
+  if (o.server_sessions > 0) {
+    std::fprintf(stderr, "server: %d sessions in real time, each streamed at %g Hz for %g s ...\n",
+                 o.server_sessions, o.server_hz, o.server_seconds);
+    doc["server"] = RunServerBench({o.server_sessions, o.server_hz, o.server_seconds});
+    if (o.frame_sessions > 0) {
+      std::fprintf(stderr, "server: %d sessions with 50 Hz telemetry and %g fps frames ...\n",
+                   o.frame_sessions, o.frame_fps);
+      ServerBenchOptions f{o.frame_sessions, 50.0, o.server_seconds};
+      f.frames_fps = o.frame_fps;
+      f.health = false;
+      doc["server"]["frames_run"] = RunServerBench(f);
+    }
+  }
   if (o.json) {
     std::cout << doc.dump(2) << '\n';
     return kExitOk;
@@ -166,6 +189,41 @@ int RunBench(const BenchOptions& o) {
         l["forward_ns"].get<double>(), l["train_epochs"].get<int>(),
         l["train_rows"].get<std::size_t>(), l["train_s"].get<double>());
   }
+  if (doc.contains("render")) {
+    const auto& r = doc["render"];
+    std::printf(
+        "render: %s, JPEG q%d: render %.2f ms (p95 %.2f) + encode %.2f ms (p95 %.2f) per frame, "
+        "%.1f KB; first frame %.1f ms\n",
+        r["size"].get<std::string>().c_str(), r["quality"].get<int>(),
+        r["render_ms"]["mean"].get<double>(), r["render_ms"]["p95"].get<double>(),
+        r["encode_ms"]["mean"].get<double>(), r["encode_ms"]["p95"].get<double>(),
+        r["jpeg_bytes"]["mean"].get<double>() / 1024.0, r["first_frame_ms"].get<double>());
+  }
+  if (doc.contains("server")) {
+    const auto& s = doc["server"];
+    std::printf(
+        "server: %d sessions x %g Hz telemetry: sim clock %.3f-%.3f x wall, telemetry >= %.1f Hz, "
+        "latency p50 %.2f ms p95 %.2f ms max %.2f ms, %.2f MB per session after the run\n",
+        s["sessions"].get<int>(), s["telemetry_hz_requested"].get<double>(),
+        s["sim_clock_ratio_min"].get<double>(), s["sim_clock_ratio_max"].get<double>(),
+        s["telemetry_hz_min"].get<double>(), s["latency_ms_p50"].get<double>(),
+        s["latency_ms_p95"].get<double>(), s["latency_ms_max"].get<double>(),
+        s["rss_per_session_after_run_mb"].get<double>());
+    if (s.contains("frames_run")) {
+      const auto& f = s["frames_run"];
+      std::printf(
+          "server: %d sessions x (50 Hz telemetry + %g fps %s frames): frames >= %.1f fps per "
+          "client, sim clock %.3f-%.3f x wall\n",
+          f["sessions"].get<int>(), f["frames_fps_requested"].get<double>(),
+          f["frame_size"].get<std::string>().c_str(), f["frames_per_s_min"].get<double>(),
+          f["sim_clock_ratio_min"].get<double>(), f["sim_clock_ratio_max"].get<double>());
+    }
+    if (s["health"].contains("requests_per_s")) {
+      std::printf("server: GET /api/health %.0f requests/s (%s)\n",
+                  s["health"]["requests_per_s"].get<double>(),
+                  s["health"]["tool"].get<std::string>().c_str());
+    }
+  }
   return kExitOk;
 }
 
@@ -183,7 +241,28 @@ Command AddBenchCommand(CLI::App& root) {
   app->add_option("--lcnn-epochs", o->lcnn_epochs, "Epochs of the LCNN training figure (0: skip)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
+  app->add_option("--render-frames", o->render_frames,
+                  "Frames of the render figure, 640x480 (0: skip)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   app->add_flag("--json", o->json, "Print the figures as JSON");
+  app->add_option("--server-sessions", o->server_sessions,
+                  "Server benchmark: live sessions streamed at once (0: skip)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 500));
+  app->add_option("--server-hz", o->server_hz, "Server benchmark: telemetry rate per client")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 200.0));
+  app->add_option("--frame-sessions", o->frame_sessions,
+                  "Server benchmark: sessions also streaming 640x480 frames (0: skip that run)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
+  app->add_option("--frame-fps", o->frame_fps, "Server benchmark: frames per second per client")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 60.0));
+  app->add_option("--server-seconds", o->server_seconds, "Server benchmark: measured seconds")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 3600.0));
   return {app, [o] { return RunBench(*o); }};
 }
 

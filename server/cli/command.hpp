@@ -27,5 +27,10 @@ Command AddTrainCommand(CLI::App& root);
 Command AddStudyCommand(CLI::App& root);
 Command AddCompareCommand(CLI::App& root);
 Command AddEvolveCommand(CLI::App& root);
+/// `hexapod render`: JPEG frames and a PNG still of a walk (docs/render.md).
+Command AddRenderCommand(CLI::App& root);
+/// `hexapod run SPEC.json --out DIR`: any job spec through jobs::RunJob (docs/jobs.md).
+Command AddRunCommand(CLI::App& root);
+Command AddServeCommand(CLI::App& root);
 
 }  // namespace hexapod::cli

@@ -1,18 +1,24 @@
-// `hexapod evolve`: optimisers on a known function (SPEC §7.3). Evolving walking controllers
-// (`--task stand|walk`) is the next step of the evolution issue and is refused for now.
+// `hexapod evolve`: optimisers on a known function (SPEC §7.3, `--problem rastrigin`) and
+// evolving the robot's LCNN joint controllers (SPEC §7.1–7.2, `--task stand|walk`).
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <set>
 
+#include "api/evolution_codec.hpp"
+#include "api/lcnn_codec.hpp"
 #include "server/cli/command.hpp"
+#include "server/cli/joint_specs.hpp"
 #include "server/cli/output_file.hpp"
 #include "server/cli/picture.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/ranges.hpp"
 #include "server/cli/run_record.hpp"
-#include "server/plot/plot.hpp"
-#include "sim/experiments/function_optimization.hpp"
+#include "server/jobs/evolve_job.hpp"
 
 namespace hexapod::cli {
 namespace {
@@ -20,6 +26,19 @@ namespace {
 struct EvolveOptions {
   std::string problem;
   std::string task;
+  std::string controller = "lcnn";
+  std::string joints = "all";
+  double seconds = 0.0;
+  std::uint64_t seed = 1;
+  std::vector<std::string> init;
+  std::string out;
+  std::string resume;
+  double target = -1.0;  // < 0: the task's default
+  std::string crossover = "blend";
+  int population = 0;
+  double init_spread = 0.5;
+  int checkpoint_every = 25;
+  bool no_stop = false;
   int dims = 2;
   double a = 2.0;
   std::string optimizer = "study-ga";
@@ -55,35 +74,181 @@ std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
   return seeds;
 }
 
-void Draw(const std::string& path, const FunctionStudySpec& spec, const FunctionStudy& study) {
-  plot::Panel panel{
-      "best value so far, one line per seed", "generation", "f (log scale)", {}, true};
-  for (const auto& r : study.runs) {
-    plot::Series s{"seed " + std::to_string(r.seed), {}, {}};
-    for (std::size_t g = 0; g < r.best_per_generation.size(); ++g) {
-      s.x.push_back(static_cast<double>(g + 1));
-      s.y.push_back(std::max(r.best_per_generation[g], 1e-12));  // log axis: floor at 1e-12
-    }
-    panel.series.push_back(std::move(s));
+// --- robot evolution ---------------------------------------------------------------------------
+
+// Ctrl-C sets this; the evolution stops at its next check and writes a checkpoint. A lock-free
+// atomic is safe to store to from a signal handler.
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
+
+// Restores the default SIGINT action when the command ends (a second Ctrl-C then kills).
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    g_interrupted = false;
+    previous_ = std::signal(SIGINT, OnInterrupt);
   }
-  char title[160];
-  std::snprintf(title, sizeof title,
-                "%s on Rastrigin (n = %d, A = %g): median %.3g, %.0f %% below %g",
-                spec.optimizer.c_str(), spec.dims, spec.a, study.median,
-                100.0 * study.success_fraction, spec.success_below);
-  plot::WriteLinePlots(path, title, {panel}, 1000, 600);
+  ~InterruptGuard() { std::signal(SIGINT, previous_ == SIG_ERR ? SIG_DFL : previous_); }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  void (*previous_)(int);
+};
+
+// "all", "leg1.*", "leg1.hip1" or a comma-separated list of those: ascending, no repeats.
+std::vector<int> ParseJointList(const std::string& text) {
+  std::set<int> joints;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    for (int j : ParseJointSelector(text.substr(start, comma - start))) joints.insert(j);
+    start = comma + 1;
+  }
+  return {joints.begin(), joints.end()};
 }
+
+// DIR/legN.JOINT.json for every evolved joint (the layout `hexapod train --joint all` writes).
+void LoadInit(RobotEvolutionSpec& spec, const std::vector<std::string>& dirs) {
+  for (const std::string& dir : dirs) {
+    if (!std::filesystem::is_directory(dir)) {
+      throw std::invalid_argument("--init " + dir + ": not a directory of LCNN model files");
+    }
+    for (int j : spec.Joints()) {
+      const std::filesystem::path path = std::filesystem::path(dir) / (JointName(j) + ".json");
+      if (!std::filesystem::exists(path)) {
+        throw std::invalid_argument("--init " + dir + ": no model for " + JointName(j) + " (" +
+                                    path.string() + ")");
+      }
+      spec.init[j].push_back(api::LoadLcnnModel(path.string()));
+    }
+  }
+}
+
+int RunRobotEvolve(const EvolveOptions& o, bool generations_given) {
+  RobotEvolutionSpec spec;
+  std::string dir;
+  try {
+    if (!o.problem.empty()) throw std::invalid_argument("--problem and --task exclude each other");
+    if (o.controller != "lcnn") {
+      throw std::invalid_argument("--controller: only lcnn controllers evolve, got '" +
+                                  o.controller + "'");
+    }
+    if (o.resume.empty() && o.out.empty()) {
+      throw std::invalid_argument("--out DIR is required (or --resume DIR)");
+    }
+    if (!o.resume.empty() && !o.out.empty() && o.out != o.resume) {
+      throw std::invalid_argument("--resume writes into its own directory; drop --out");
+    }
+    if (!o.resume.empty()) {
+      // The run's spec comes from its checkpoint; only --generations may change.
+      dir = o.resume;
+      const auto saved =
+          api::LoadEvolutionCheckpoint(std::filesystem::path(dir) / "checkpoint.json");
+      spec = saved.spec;
+      if (generations_given) spec.generations = o.generations;
+      jobs::CheckResumeGenerations(spec.generations, saved.checkpoint.generation, "--generations");
+    } else {
+      dir = o.out;
+      jobs::RobotEvolveSettings settings;
+      settings.task = ParseEvolutionTask(o.task);
+      settings.joints = ParseJointList(o.joints);
+      settings.optimizer = o.optimizer;
+      settings.generations = o.generations;
+      settings.seconds = o.seconds;
+      settings.seed = o.seed;
+      settings.crossover = o.crossover;
+      settings.population = o.population;
+      settings.init_spread = o.init_spread;
+      settings.checkpoint_every = o.checkpoint_every;
+      settings.stop_at_target = !o.no_stop;
+      if (o.target >= 0.0) settings.target = o.target;
+      spec = jobs::MakeRobotEvolutionSpec(settings);
+      LoadInit(spec, o.init);
+      spec.Validate();
+      if (std::filesystem::exists(std::filesystem::path(dir) / "checkpoint.json")) {
+        throw std::invalid_argument("--out " + dir +
+                                    " already holds a run (checkpoint.json): use --resume " + dir +
+                                    " or another directory");
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "hexapod evolve: %s\n", e.what());
+    return kExitBadInput;
+  }
+
+  std::printf("evolving %zu joints (%s, %s, %d generations of %.3g s, seed %llu) into %s\n",
+              spec.Joints().size(), std::string(EvolutionTaskName(spec.task)).c_str(),
+              spec.optimizer.c_str(), spec.generations, spec.Seconds(),
+              static_cast<unsigned long long>(spec.seed), dir.c_str());
+  std::fflush(stdout);
+  const InterruptGuard guard;
+  ProgressBar bar("evolve", spec.generations, "gens");
+  const int log_every = std::max(1, spec.generations / 20);  // for logs when stderr is no TTY
+  api::EvolutionDirectoryOptions options;
+  options.workers = o.workers;
+  options.cancel = &g_interrupted;
+  options.resume = !o.resume.empty();
+  options.created_by = BuildIdentity();
+  options.progress = [&](const EvolutionProgress& p) {
+    char note[80];
+    std::snprintf(note, sizeof note, "best %.4g", p.best);
+    bar.Update(p.generation, note);
+    if (!bar.enabled() && (p.generation % log_every == 0 || p.generation == p.generations)) {
+      std::printf("generation %d/%d: best %.6g, mean %.6g, %lld evaluations\n", p.generation,
+                  p.generations, p.best, p.mean, static_cast<long long>(p.evaluations));
+      std::fflush(stdout);
+    }
+  };
+  api::EvolutionDirectoryRun run;
+  try {
+    run = api::RunEvolutionInDirectory(spec, dir, options);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "hexapod evolve: %s\n", e.what());
+    return kExitBadInput;
+  }
+  if (run.result.cancelled) {
+    bar.Update(run.result.generations_done);
+    std::fprintf(stderr,
+                 "\nhexapod evolve: interrupted after %d generations; checkpoint in %s\n"
+                 "  resume with: hexapod evolve --resume %s\n",
+                 run.result.generations_done, run.checkpoint.string().c_str(), dir.c_str());
+    return kExitFailure;
+  }
+  bar.Finish();
+
+  const RobotEvolutionResult& r = run.result;
+  std::printf("%-10s %10s %14s\n", "joint", "fitness",
+              spec.task == EvolutionTask::kStand ? "error (deg)" : "sub-fitness");
+  for (std::size_t i = 0; i < r.joints.size(); ++i) {
+    const int j = r.joints[i];
+    std::printf("%-10s %10.4f %14.4g\n", JointName(j).c_str(), r.best_score.joints[i],
+                spec.task == EvolutionTask::kStand ? r.best_trial.error_deg[j]
+                                                   : r.best_trial.sub_fitness[j]);
+  }
+  std::printf(
+      "best fitness %.6g after %d generations (%lld evaluations, %.1f s); distance %.3f m "
+      "(PID %.3f m), %s; target %s\n",
+      r.best_score.global, r.generations_done, static_cast<long long>(r.evaluations), run.wall_s,
+      r.best_trial.distance_m, r.reference.pid.distance_m,
+      r.best_trial.diverged ? "diverged" : (r.best_trial.fell ? "fell" : "no fall"),
+      r.reached ? "reached" : "not reached");
+  for (const auto& path : run.outputs) std::printf("wrote %s\n", path.string().c_str());
+  const std::string picture = (std::filesystem::path(dir) / "history.png").string();
+  return WriteOptionalPicture("evolve", picture,
+                              [&] { jobs::DrawRobotEvolution(picture, spec, r); });
+}
+
+// --- Rastrigin -----------------------------------------------------------------------------------
 
 int RunEvolve(const EvolveOptions& o) {
   FunctionStudySpec spec;
   std::unique_ptr<PendingFile> json;
   try {
-    if (!o.task.empty()) {
-      throw std::invalid_argument("--task " + o.task +
-                                  ": evolving walking controllers is not implemented yet; "
-                                  "use --problem rastrigin");
+    if (o.problem != "rastrigin") {
+      throw std::invalid_argument("--problem: expected rastrigin (or --task stand|walk)");
     }
-    if (o.problem != "rastrigin") throw std::invalid_argument("--problem: expected rastrigin");
     spec.dims = o.dims;
     spec.a = o.a;
     spec.optimizer = o.optimizer;
@@ -103,32 +268,11 @@ int RunEvolve(const EvolveOptions& o) {
       [&](std::size_t done, std::size_t) { bar.Update(static_cast<double>(done)); });
   bar.Finish();
 
-  nlohmann::json doc = {{"run", RunRecord("evolve", {{"problem", "rastrigin"},
-                                                     {"dims", spec.dims},
-                                                     {"A", spec.a},
-                                                     {"optimizer", spec.optimizer},
-                                                     {"generations", spec.generations},
-                                                     {"seeds", spec.seeds},
-                                                     {"max_evaluations", spec.max_evaluations},
-                                                     {"rotation_seed", spec.rotation_seed}})},
-                        {"summary",
-                         {{"median", study.median},
-                          {"q1", study.q1},
-                          {"q3", study.q3},
-                          {"fraction_below", study.success_fraction},
-                          {"threshold", spec.success_below}}},
-                        {"runs", nlohmann::json::array()}};
+  const nlohmann::json doc = jobs::RastriginStudyDocument(spec, study);
   std::printf("%6s %14s %12s %14s  %s\n", "seed", "best f", "evaluations", "evals to 1e-3",
               "location");
   for (const auto& r : study.runs) {
     std::vector<double> x(r.best_x.data(), r.best_x.data() + r.best_x.size());
-    doc["runs"].push_back({{"seed", r.seed},
-                           {"best", r.best},
-                           {"location", x},
-                           {"evaluations", r.evaluations},
-                           {"evaluations_to_success",
-                            r.evaluations_to_success ? nlohmann::json(*r.evaluations_to_success)
-                                                     : nlohmann::json(nullptr)}});
     std::printf("%6llu %14.6g %12lld %14s  (%s)\n", static_cast<unsigned long long>(r.seed), r.best,
                 static_cast<long long>(r.evaluations),
                 r.evaluations_to_success ? std::to_string(*r.evaluations_to_success).c_str() : "-",
@@ -145,7 +289,8 @@ int RunEvolve(const EvolveOptions& o) {
     json->stream() << doc.dump(2) << '\n';
     json->Commit();
   }
-  return WriteOptionalPicture("evolve", o.picture, [&] { Draw(o.picture, spec, study); });
+  return WriteOptionalPicture("evolve", o.picture,
+                              [&] { jobs::DrawRastriginStudy(o.picture, spec, study); });
 }
 
 }  // namespace
@@ -153,9 +298,38 @@ int RunEvolve(const EvolveOptions& o) {
 Command AddEvolveCommand(CLI::App& root) {
   auto o = std::make_shared<EvolveOptions>();
   CLI::App* app = root.add_subcommand(
-      "evolve", "Optimisers (study GA, CMA-ES, differential evolution) on Rastrigin");
+      "evolve",
+      "Optimisers (study GA, CMA-ES, differential evolution) on Rastrigin, or evolving the "
+      "robot's LCNN joint controllers");
   app->add_option("--problem", o->problem, "Known test function: rastrigin");
-  app->add_option("--task", o->task, "stand|walk (not implemented yet)");
+  app->add_option("--task", o->task, "Evolve the robot's LCNN controllers: stand or walk")
+      ->check(CLI::IsMember({"stand", "walk"}));
+  app->add_option("--controller", o->controller, "Controller kind that evolves (lcnn)")
+      ->capture_default_str();
+  app->add_option("--joints", o->joints, "Joints on evolved LCNNs: all, legN.*, leg1.hip1")
+      ->capture_default_str();
+  app->add_option("--seconds", o->seconds, "Simulated seconds per evaluation (0: 5 stand, 20 walk)")
+      ->capture_default_str();
+  app->add_option("--seed", o->seed, "Seed of a robot evolution")->capture_default_str();
+  app->add_option("--init", o->init,
+                  "Directory of starting LCNN models (hexapod train --joint all); repeat for "
+                  "several starts per joint (default: random weights)");
+  app->add_option("--out", o->out, "Output directory of a robot evolution");
+  app->add_option("--resume", o->resume, "Continue the interrupted run in this directory");
+  app->add_option("--target", o->target,
+                  "stand: per-joint fitness to reach (0.9); walk: fraction of the PID walk's "
+                  "distance (0.5)");
+  app->add_option("--crossover", o->crossover, "study-ga: blend, mean, column, row or any")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"blend", "mean", "column", "row", "any"}));
+  app->add_option("--population", o->population, "cmaes/de population (0: default)")
+      ->capture_default_str();
+  app->add_option("--init-spread", o->init_spread,
+                  "cmaes/de: half-width of the start box; study-ga: perturbation of a single start")
+      ->capture_default_str();
+  app->add_option("--checkpoint-every", o->checkpoint_every, "Generations between checkpoints")
+      ->capture_default_str();
+  app->add_flag("--no-stop", o->no_stop, "Run every generation even once the target is reached");
   app->add_option("--dims", o->dims, "Dimensions n")->capture_default_str();
   app->add_option("--A", o->a, "Rastrigin's A")->capture_default_str();
   app->add_option("--optimizer", o->optimizer, "study-ga, cmaes or de")
@@ -173,7 +347,11 @@ Command AddEvolveCommand(CLI::App& root) {
   app->add_option("--workers", o->workers, "Threads (0: one per core)")->capture_default_str();
   app->add_option("--json", o->json, "Per-seed results and summary");
   app->add_option("--picture", o->picture, "PNG: best value per generation");
-  return {app, [o] { return RunEvolve(*o); }};
+  return {app, [o, app] {
+            return o->task.empty() && o->resume.empty()
+                       ? RunEvolve(*o)
+                       : RunRobotEvolve(*o, app->count("--generations") > 0);
+          }};
 }
 
 }  // namespace hexapod::cli

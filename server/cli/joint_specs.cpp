@@ -6,22 +6,7 @@
 
 namespace hexapod::cli {
 
-std::vector<int> ParseJointSelector(std::string_view selector) {
-  std::vector<int> joints;
-  if (selector == "all") {
-    for (int j = 0; j < kJointCount; ++j) joints.push_back(j);
-    return joints;
-  }
-  if (selector.size() == 6 && selector.substr(0, 3) == "leg" && selector.substr(4) == ".*" &&
-      selector[3] >= '0' && selector[3] < '0' + kLegCount) {
-    const int leg = selector[3] - '0';
-    for (int k = 0; k < kJointsPerLeg; ++k) joints.push_back(leg * kJointsPerLeg + k);
-    return joints;
-  }
-  if (const auto j = ParseJointName(selector)) return {*j};
-  throw std::invalid_argument("unknown joint '" + std::string(selector) +
-                              "' (use leg0..leg5 with .hip1, .hip2, .knee or .*, or all)");
-}
+std::vector<int> ParseJointSelector(std::string_view selector) { return SelectJoints(selector); }
 
 JointAssignment ParseJointAssignment(std::string_view text) {
   const auto eq = text.find('=');

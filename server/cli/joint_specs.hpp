@@ -16,7 +16,7 @@ struct JointAssignment {
   std::string text;         ///< the option as given, for messages and run records
 };
 
-/// "leg3.knee" → {11}; "leg3.*" → {9, 10, 11}; "all" → 0..17. Throws std::invalid_argument.
+/// SelectJoints (sim/model): "leg3.knee", "leg3" or "leg3.*", "knee" (all legs), "all".
 std::vector<int> ParseJointSelector(std::string_view selector);
 /// Throws std::invalid_argument naming the problem.
 JointAssignment ParseJointAssignment(std::string_view text);

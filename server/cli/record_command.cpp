@@ -7,7 +7,7 @@
 #include "server/cli/joint_specs.hpp"
 #include "server/cli/output_file.hpp"
 #include "server/cli/progress.hpp"
-#include "sim/engine/training_data.hpp"
+#include "server/jobs/record_job.hpp"
 
 namespace hexapod::cli {
 namespace {
@@ -38,23 +38,19 @@ int RunRecord(const RecordOptions& o) {
   }
   // With --drive, the torques recorded are the preset PIDs' answers to the states the driven
   // walk visits (DAgger): what a learnt controller needs to recover from its own mistakes.
-  TrainingDataRecorder recorder =
-      o.drive.empty() ? TrainingDataRecorder(file->stream())
-                      : TrainingDataRecorder(file->stream(), ControllerSet(PresetGains(o.preset)));
-  const auto steps = static_cast<std::int64_t>(std::llround(o.seconds / scenario.physics.dt_s));
   ProgressBar bar("record", o.seconds, "s");
-  while (sim->steps() < steps && recorder.StepAndRecord(*sim)) bar.Update(sim->time_s());
+  const std::int64_t rows =
+      jobs::RecordTrainingData(*sim, file->stream(), o.seconds, !o.drive.empty(),
+                               [&](const Simulation& s) { bar.Update(s.time_s()); });
   bar.Finish();
-  recorder.Flush();
   if (const auto& d = sim->divergence()) {
     std::fprintf(stderr, "hexapod record: diverged at t = %.3f s: %s; partial data in %s\n", d->t_s,
                  d->reason.c_str(), file->partial_path().c_str());
     return kExitDiverged;
   }
   file->Commit();
-  std::printf("%lld rows (%g s at %g s per step, preset %s) -> %s\n",
-              static_cast<long long>(recorder.rows()), o.seconds, scenario.physics.dt_s,
-              o.preset.c_str(), o.out.c_str());
+  std::printf("%lld rows (%g s at %g s per step, preset %s) -> %s\n", static_cast<long long>(rows),
+              o.seconds, scenario.physics.dt_s, o.preset.c_str(), o.out.c_str());
   return kExitOk;
 }
 

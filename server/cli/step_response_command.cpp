@@ -1,15 +1,12 @@
 // `hexapod step-response`: one PID step response on the single-limb rig, with its P, I, D terms.
 
-#include <charconv>
 #include <cstdio>
 #include <memory>
 
-#include "api/experiments_codec.hpp"
 #include "server/cli/command.hpp"
 #include "server/cli/output_file.hpp"
 #include "server/cli/picture.hpp"
-#include "server/cli/run_record.hpp"
-#include "server/plot/plot.hpp"
+#include "server/jobs/limb_jobs.hpp"
 #include "sim/experiments/limb_experiments.hpp"
 
 namespace hexapod::cli {
@@ -23,41 +20,6 @@ struct StepResponseOptions {
   bool no_gravity = false;
   std::string csv, json, picture;
 };
-
-std::string ToCsv(const std::vector<LimbSample>& samples) {
-  std::string s = "t_s,angle_deg,torque_nm,p_nm,i_nm,d_nm\n";
-  char buf[32];
-  for (const auto& x : samples) {
-    for (double v : {x.t_s, x.angle_deg, x.torque_nm, x.p_nm, x.i_nm, x.d_nm}) {
-      s.append(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-      s += ',';
-    }
-    s.back() = '\n';
-  }
-  return s;
-}
-
-void DrawResponse(const std::string& path, const LimbRunSpec& spec, const StepResponse& r) {
-  plot::Series angle{"angle", {}, {}}, target{"target", {}, {}};
-  plot::Series torque{"torque", {}, {}}, p{"P", {}, {}}, i{"I", {}, {}}, d{"D", {}, {}};
-  for (const auto& x : r.samples) {
-    angle.x.push_back(x.t_s);
-    angle.y.push_back(x.angle_deg);
-    for (auto* s : {&torque, &p, &i, &d}) s->x.push_back(x.t_s);
-    torque.y.push_back(x.torque_nm);
-    p.y.push_back(x.p_nm);
-    i.y.push_back(x.i_nm);
-    d.y.push_back(x.d_nm);
-  }
-  target.x = {0.0, spec.seconds};
-  target.y = {spec.target_deg, spec.target_deg};
-  char title[160];
-  std::snprintf(title, sizeof title, "Step response on the lifted limb: Kp %g, Ki %g, Kd %g",
-                spec.gains.kp, spec.gains.ki, spec.gains.kd);
-  plot::WriteLinePlots(path, title,
-                       {{"joint angle", "t (s)", "angle (deg)", {angle, target}},
-                        {"torque and its PID terms", "t (s)", "torque (N m)", {torque, p, i, d}}});
-}
 
 int RunStepResponseCommand(const StepResponseOptions& o) {
   LimbRunSpec spec;
@@ -78,14 +40,9 @@ int RunStepResponseCommand(const StepResponseOptions& o) {
 
   const StepResponse r = RunStepResponse(spec);
   const StepResponseSummary& s = r.summary;
-  nlohmann::json doc = api::ToJson(s);
-  doc["run"] = RunRecord("step-response", {{"gains", api::ToJson(spec.gains)},
-                                           {"seconds", spec.seconds},
-                                           {"target_deg", spec.target_deg},
-                                           {"tolerance_deg", spec.tolerance_deg},
-                                           {"rig", api::ToJson(spec.rig)}});
+  const nlohmann::json doc = jobs::StepResponseDocument(spec, r);
   if (csv) {
-    csv->stream() << ToCsv(r.samples);
+    csv->stream() << jobs::StepResponseCsv(r.samples);
     csv->Commit();
   }
   if (json) {
@@ -103,7 +60,7 @@ int RunStepResponseCommand(const StepResponseOptions& o) {
       opt(s.settling_time_s).c_str(), s.sum_sq_error, s.final_angle_deg);
   if (s.diverged) std::printf("  DIVERGED: the angle became non-finite\n");
   if (const int rc = WriteOptionalPicture("step-response", o.picture,
-                                          [&] { DrawResponse(o.picture, spec, r); });
+                                          [&] { jobs::DrawStepResponse(o.picture, spec, r); });
       rc != kExitOk) {
     return rc;
   }

@@ -1,9 +1,7 @@
 // `hexapod sweep`: the study's (Kp, Ki) gain sweep on the single-limb rig (SPEC §8.1).
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -12,7 +10,7 @@
 #include "server/cli/picture.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/ranges.hpp"
-#include "server/plot/plot.hpp"
+#include "server/jobs/limb_jobs.hpp"
 #include "sim/experiments/limb_experiments.hpp"
 
 namespace hexapod::cli {
@@ -29,50 +27,6 @@ struct SweepOptions {
   std::string picture;
 };
 
-void AppendNumber(std::string& s, double v) {
-  char buf[32];
-  s.append(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-}
-
-std::string ToCsv(const std::vector<GainSweepRow>& rows) {
-  std::string s = "kp,ki,kd,sum_sq_error,time_to_target_s\n";
-  for (const auto& r : rows) {
-    AppendNumber(s, r.kp);
-    s += ',';
-    AppendNumber(s, r.ki);
-    s += ',';
-    AppendNumber(s, r.kd);
-    s += ',';
-    AppendNumber(s, r.sum_sq_error);
-    s += ',';
-    if (r.time_to_target_s) AppendNumber(s, *r.time_to_target_s);
-    s += '\n';
-  }
-  return s;
-}
-
-void DrawHeatMap(const std::string& path, const GainSweepSpec& spec,
-                 const std::vector<GainSweepRow>& rows) {
-  plot::HeatMap map;
-  map.title = "Gain sweep on the lifted limb: sum of squared error over " +
-              std::to_string(static_cast<int>(spec.run.seconds)) + " s, target " +
-              std::to_string(static_cast<int>(spec.run.target_deg)) + " deg, Kd " +
-              std::to_string(spec.run.gains.kd).substr(0, 5);
-  map.xlabel = "Kp (N m/rad)";
-  map.ylabel = "Ki (N m/(rad s))";
-  map.zlabel = "sum of e^2 (rad^2)";
-  map.x = spec.kp.Values();
-  map.y = spec.ki.Values();
-  map.z.assign(map.x.size() * map.y.size(), std::nan(""));
-  // Rows run Kp outer, Ki inner; the map wants z[i_ki · n_kp + i_kp].
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const std::size_t ikp = i / map.y.size(), iki = i % map.y.size();
-    if (!rows[i].diverged) map.z[iki * map.x.size() + ikp] = rows[i].sum_sq_error;
-  }
-  map.log_z = true;
-  plot::WriteHeatMap(path, map);
-}
-
 int RunSweep(const SweepOptions& o) {
   GainSweepSpec spec;
   std::unique_ptr<PendingFile> csv;
@@ -82,9 +36,7 @@ int RunSweep(const SweepOptions& o) {
     spec.run.gains = {0.0, 0.0, o.kd, {}, {}};
     spec.run.seconds = o.seconds;
     spec.run.target_deg = o.target_deg;
-    spec.run.Validate();
-    for (double v : spec.kp.Values()) PidGains{v, 0, 0, {}, {}}.Validate("--kp");
-    for (double v : spec.ki.Values()) PidGains{0, v, 0, {}, {}}.Validate("--ki");
+    jobs::ValidateSweepSpec(spec, "--kp", "--ki");
     csv = std::make_unique<PendingFile>(o.out);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "hexapod sweep: %s\n", e.what());
@@ -106,11 +58,9 @@ int RunSweep(const SweepOptions& o) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  csv->stream() << ToCsv(rows);
+  csv->stream() << jobs::SweepCsv(rows);
   csv->Commit();
-  const auto best = std::min_element(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
-    return !a.diverged && (b.diverged || a.sum_sq_error < b.sum_sq_error);
-  });
+  const GainSweepRow* best = &jobs::BestSweepRow(rows);
   const auto diverged =
       std::count_if(rows.begin(), rows.end(), [](const auto& r) { return r.diverged; });
   std::printf("%zu pairs in %.1f s (%.0f pairs/s, %d workers) -> %s\n", rows.size(), wall,
@@ -120,7 +70,8 @@ int RunSweep(const SweepOptions& o) {
   if (best->time_to_target_s)
     std::printf(" (reaches %g deg at %.3f s)", o.target_deg, *best->time_to_target_s);
   std::printf("\n%ld pairs diverged\n", static_cast<long>(diverged));
-  return WriteOptionalPicture("sweep", o.picture, [&] { DrawHeatMap(o.picture, spec, rows); });
+  return WriteOptionalPicture("sweep", o.picture,
+                              [&] { jobs::DrawSweepHeatMap(o.picture, spec, rows); });
 }
 
 }  // namespace

@@ -6,14 +6,12 @@
 #include <memory>
 #include <string>
 
-#include "api/json_codec.hpp"
 #include "server/cli/command.hpp"
 #include "server/cli/output_file.hpp"
 #include "server/cli/picture.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/ranges.hpp"
-#include "server/cli/run_record.hpp"
-#include "server/plot/plot.hpp"
+#include "server/jobs/terrain_suite_job.hpp"
 #include "sim/experiments/terrain_suite.hpp"
 
 namespace hexapod::cli {
@@ -72,37 +70,6 @@ void PrintTable(const TerrainSuiteSpec& spec, const TerrainSuiteResult& r, std::
   }
 }
 
-void DrawPicture(const std::string& path, const TerrainSuiteSpec& spec,
-                 const TerrainSuiteResult& r) {
-  plot::Series pass{"pass rate", {}, {}, "linespoints"};
-  plot::Series speed{"median speed", {}, {}, "linespoints"};
-  for (const auto& h : r.heights) {
-    pass.x.push_back(h.height_m);
-    pass.y.push_back(h.pass_rate);
-    speed.x.push_back(h.height_m);
-    speed.y.push_back(h.median_speed_m_per_min);
-  }
-  const std::string kind(TerrainKindName(spec.terrain.kind));
-  char title[160];
-  std::snprintf(title, sizeof title, "Terrain suite (%s): %d seeds per height, %g s walks",
-                kind.c_str(), spec.seeds, spec.seconds);
-  plot::WriteLinePlots(
-      path, title,
-      {{"walks that did not fall and kept half the flat distance",
-        kind + " height (m)",
-        "pass rate",
-        {pass},
-        false,
-        std::pair{0.0, 1.05}},
-       {"median speed over the whole walk", kind + " height (m)", "speed (m/min)", {speed}}});
-}
-
-nlohmann::json SuiteRecord(const TerrainSuiteSpec& spec) {
-  return RunRecord("terrain-suite", {{"preset", spec.base.preset},
-                                     {"physics", api::ToJson(spec.base.physics)},
-                                     {"gait", api::ToJson(spec.base.gait)}});
-}
-
 int RunTerrainSuiteCommand(const TerrainSuiteOptions& o) {
   // Validate everything before touching any output file.
   TerrainSuiteSpec spec;
@@ -115,9 +82,8 @@ int RunTerrainSuiteCommand(const TerrainSuiteOptions& o) {
     return kExitBadInput;
   }
 
-  std::size_t raised = 0;
-  for (double h : spec.heights_m) raised += h > 0.0 ? 1 : 0;
-  const std::size_t walks = 1 + raised * static_cast<std::size_t>(spec.seeds);
+  const std::size_t walks = jobs::TerrainSuiteWalks(spec);
+  const std::size_t raised = (walks - 1) / static_cast<std::size_t>(spec.seeds);
   const int workers = ResolveWorkers(o.workers);
   std::fprintf(stderr,
                "terrain suite: %zu walks of %g s (a flat reference, then %zu heights x %d "
@@ -134,15 +100,13 @@ int RunTerrainSuiteCommand(const TerrainSuiteOptions& o) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  nlohmann::json doc = api::TerrainSuiteToJson(spec, result);
-  doc["run"] = SuiteRecord(spec);
-  json_file->stream() << doc.dump(2) << '\n';
+  json_file->stream() << jobs::TerrainSuiteDocument(spec, result).dump(2) << '\n';
   json_file->Commit();
   PrintTable(spec, result, stdout);
   std::printf("%zu walks in %.1f s on %d worker%s -> %s\n", walks, wall, workers,
               workers == 1 ? "" : "s", o.json.c_str());
   return WriteOptionalPicture("terrain-suite", o.picture,
-                              [&] { DrawPicture(o.picture, spec, result); });
+                              [&] { jobs::DrawTerrainSuite(o.picture, spec, result); });
 }
 
 }  // namespace

@@ -63,12 +63,17 @@ class Simulation {
   double time_s() const { return time_s_; }
   std::int64_t steps() const { return steps_; }
   const SensorFrame& sensors() const { return sensors_; }
+  /// World pose and shape of the body and every segment now (for pictures); reads the physics.
+  RobotPose Pose() const { return world_.Pose(); }
+  /// The ground this run walks on (boxes, height samples).
+  const TerrainGeometry& terrain() const { return world_.terrain(); }
   const std::array<double, kJointCount>& targets() const { return targets_; }
   LegPhase phase(int leg) const;
   bool walking() const;
   const std::optional<Divergence>& divergence() const { return divergence_; }
 
   ControllerSet& controllers() { return controllers_; }
+  const ControllerSet& controllers() const { return controllers_; }
   TripodGait& gait() { return gait_; }
   const TripodGait& gait() const { return gait_; }
 

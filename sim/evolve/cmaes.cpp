@@ -7,6 +7,11 @@
 // triggered by stagnation (best-of-generation fitness range over the last 10 + ⌈30n/λ⌉
 // generations, and within the last one, below 1e-10), σ collapse (σ·√max(C_ii) < 1e-12·σ0) or
 // cond(C) > 1e14. λ defaults to 4 + ⌊3 ln n⌋; config.population sets the first run's λ.
+//
+// Above kFullCovarianceMaxDims dimensions (an LCNN genotype of all 18 joints has 12,384) a full
+// covariance no longer fits (n² doubles) nor decomposes (n³), and the strategy becomes
+// sep-CMA-ES (Ros & Hansen 2008): C is diagonal, its learning rates c1 and cμ are multiplied by
+// (n + 2)/3, sampling is y = √diag(C) ⊙ z.
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -20,12 +25,15 @@
 namespace hexapod::evolve_internal {
 namespace {
 
+constexpr int kFullCovarianceMaxDims = 1000;
+
 class CmaEs : public Optimizer {
  public:
   CmaEs(const Problem& problem, std::uint64_t seed, int population)
       : problem_(problem),
         rng_(seed),
         n_(problem.dims),
+        separable_(problem.dims > kFullCovarianceMaxDims),
         sigma0_(0.3 * (problem.upper - problem.lower).mean()),
         best_fitness_(WorstFitness(problem.direction)) {
     const double n = static_cast<double>(n_);
@@ -43,7 +51,9 @@ class CmaEs : public Optimizer {
     for (int k = 0; k < lambda_; ++k) {
       Eigen::VectorXd z(n_);
       for (int i = 0; i < n_; ++i) z[i] = rng_.Normal();
-      steps_[k] = basis_ * (scales_.array() * z.array()).matrix();  // y = B·D·z ~ N(0, C)
+      // y = B·D·z ~ N(0, C); separable: B = I.
+      steps_[k] = separable_ ? Eigen::VectorXd(scales_.array() * z.array())
+                             : Eigen::VectorXd(basis_ * (scales_.array() * z.array()).matrix());
       pending_.push_back(mean_ + sigma_ * steps_[k]);
     }
     return pending_;
@@ -86,9 +96,76 @@ class CmaEs : public Optimizer {
   std::int64_t Evaluations() const override { return evaluations_; }
   std::string Name() const override { return "cmaes"; }
 
+  OptimizerState SaveState() const override {
+    if (!pending_.empty()) throw std::logic_error("cmaes: SaveState() between Ask() and Tell()");
+    OptimizerState state;
+    state.kind = Name();
+    rng_.Save(state);
+    StateWriter w(state);
+    w.Put("lambda", static_cast<double>(lambda_));
+    w.Put("mean", mean_);
+    w.Put("sigma", sigma_);
+    w.Put("cov", cov_);
+    w.Put("basis", basis_);
+    w.Put("scales", scales_);
+    w.Put("ps", ps_);
+    w.Put("pc", pc_);
+    w.Put("eigen_range", std::vector<double>{min_eigen_, max_eigen_});
+    w.Put("generation", static_cast<double>(generation_));
+    w.Put("eigen_generation", static_cast<double>(eigen_generation_));
+    w.Put("history", history_);
+    w.Put("best", best_);
+    w.Put("best_fitness", best_fitness_);
+    w.Put("evaluations", static_cast<double>(evaluations_));
+    return state;
+  }
+
+  void RestoreState(const OptimizerState& state) override {
+    if (!pending_.empty()) throw std::logic_error("cmaes: RestoreState() between Ask() and Tell()");
+    ExpectKind(state, Name());
+    const StateReader r(state);
+    const auto lambda = r.Integer("lambda");
+    if (lambda < 2 || lambda > 100'000'000) StateReader::Fail("'lambda' out of range");
+    const Eigen::Index cov_cols = separable_ ? 1 : n_;
+    Eigen::MatrixXd cov = r.Matrix("cov", n_, cov_cols);
+    Eigen::MatrixXd basis = r.Matrix("basis", separable_ ? 0 : n_, separable_ ? 0 : n_);
+    Eigen::VectorXd mean = r.Vector("mean", n_), scales = r.Vector("scales", n_);
+    Eigen::VectorXd ps = r.Vector("ps", n_), pc = r.Vector("pc", n_);
+    const auto& range = r.Raw("eigen_range");
+    if (range.size() != 2) StateReader::Fail("'eigen_range' must be two numbers");
+    const Eigen::MatrixXd best = r.Matrix("best", -1, -1);
+    if (best.size() != 0 && best.size() != n_) StateReader::Fail("'best' has the wrong size");
+    const auto& history = r.Raw("history");
+    const double sigma = r.Scalar("sigma"), best_fitness = r.Scalar("best_fitness");
+    const auto generation = r.Integer("generation"),
+               eigen_generation = r.Integer("eigen_generation");
+    const auto evaluations = r.Integer("evaluations");
+    Rng rng = rng_;
+    rng.Restore(state);
+
+    lambda_ = static_cast<int>(lambda);
+    SetParameters();
+    mean_ = std::move(mean);
+    sigma_ = sigma;
+    cov_ = std::move(cov);
+    basis_ = std::move(basis);
+    scales_ = std::move(scales);
+    ps_ = std::move(ps);
+    pc_ = std::move(pc);
+    min_eigen_ = range[0];
+    max_eigen_ = range[1];
+    generation_ = generation;
+    eigen_generation_ = eigen_generation;
+    history_.assign(history.begin(), history.end());
+    best_ = Eigen::Map<const Eigen::VectorXd>(best.data(), best.size());
+    best_fitness_ = best_fitness;
+    evaluations_ = evaluations;
+    rng_ = rng;
+  }
+
  private:
-  /// (Re)starts the strategy at `mean` with the current λ.
-  void Start(const Eigen::VectorXd& mean) {
+  /// Strategy parameters for the current λ (Hansen's defaults).
+  void SetParameters() {
     const double n = static_cast<double>(n_);
     mu_ = lambda_ / 2;
     weights_.resize(mu_);
@@ -103,11 +180,25 @@ class CmaEs : public Optimizer {
     cmu_ = std::min(1.0 - c1_,
                     2.0 * (mu_eff_ - 2.0 + 1.0 / mu_eff_) / ((n + 2.0) * (n + 2.0) + mu_eff_));
     damps_ = 1.0 + 2.0 * std::max(0.0, std::sqrt((mu_eff_ - 1.0) / (n + 1.0)) - 1.0) + cs_;
+    if (separable_) {
+      // A diagonal C can learn (n + 2)/3 times faster (Ros & Hansen 2008).
+      c1_ = std::min(1.0, c1_ * (n + 2.0) / 3.0);
+      cmu_ = std::min(1.0 - c1_, cmu_ * (n + 2.0) / 3.0);
+    }
+  }
 
+  /// (Re)starts the strategy at `mean` with the current λ.
+  void Start(const Eigen::VectorXd& mean) {
+    SetParameters();
     mean_ = mean;
     sigma_ = sigma0_;
-    cov_ = Eigen::MatrixXd::Identity(n_, n_);
-    basis_ = Eigen::MatrixXd::Identity(n_, n_);
+    if (separable_) {
+      cov_ = Eigen::VectorXd::Ones(n_);  // the diagonal, as one column
+      basis_.resize(0, 0);
+    } else {
+      cov_ = Eigen::MatrixXd::Identity(n_, n_);
+      basis_ = Eigen::MatrixXd::Identity(n_, n_);
+    }
     scales_ = Eigen::VectorXd::Ones(n_);
     ps_ = Eigen::VectorXd::Zero(n_);
     pc_ = Eigen::VectorXd::Zero(n_);
@@ -124,7 +215,9 @@ class CmaEs : public Optimizer {
     mean_ += sigma_ * y_w;
 
     // C^(-1/2)·y_w = B·D^(-1)·Bᵀ·y_w.
-    const Eigen::VectorXd whitened = basis_ * (basis_.transpose() * y_w).cwiseQuotient(scales_);
+    const Eigen::VectorXd whitened =
+        separable_ ? Eigen::VectorXd(y_w.cwiseQuotient(scales_))
+                   : Eigen::VectorXd(basis_ * (basis_.transpose() * y_w).cwiseQuotient(scales_));
     ps_ = (1.0 - cs_) * ps_ + std::sqrt(cs_ * (2.0 - cs_) * mu_eff_) * whitened;
     const double ps_norm = ps_.norm();
     const double decay = 1.0 - std::pow(1.0 - cs_, 2.0 * static_cast<double>(generation_));
@@ -132,13 +225,21 @@ class CmaEs : public Optimizer {
         ps_norm / std::sqrt(decay) / chi_n_ < 1.4 + 2.0 / (static_cast<double>(n_) + 1.0);
     pc_ = (1.0 - cc_) * pc_ + (hsig ? std::sqrt(cc_ * (2.0 - cc_) * mu_eff_) : 0.0) * y_w;
 
+    // Without hsig the rank-one term misses variance; (1 − hsig)·cc(2 − cc) puts it back.
+    const double lost = hsig ? 0.0 : cc_ * (2.0 - cc_);
+    if (separable_) {
+      Eigen::VectorXd rank_mu = Eigen::VectorXd::Zero(n_);
+      for (int i = 0; i < mu_; ++i) rank_mu += weights_[i] * steps_[order[i]].cwiseAbs2();
+      cov_ = (1.0 - c1_ - cmu_ + c1_ * lost) * cov_ + c1_ * pc_.cwiseAbs2() + cmu_ * rank_mu;
+      sigma_ *= std::exp((cs_ / damps_) * (ps_norm / chi_n_ - 1.0));
+      Decompose();  // O(n): every generation
+      return;
+    }
     Eigen::MatrixXd rank_mu = Eigen::MatrixXd::Zero(n_, n_);
     for (int i = 0; i < mu_; ++i) {
       const Eigen::VectorXd& y = steps_[order[i]];
       rank_mu.noalias() += weights_[i] * y * y.transpose();
     }
-    // Without hsig the rank-one term misses variance; (1 − hsig)·cc(2 − cc) puts it back.
-    const double lost = hsig ? 0.0 : cc_ * (2.0 - cc_);
     cov_ = (1.0 - c1_ - cmu_ + c1_ * lost) * cov_ + c1_ * pc_ * pc_.transpose() + cmu_ * rank_mu;
     sigma_ *= std::exp((cs_ / damps_) * (ps_norm / chi_n_ - 1.0));
 
@@ -150,6 +251,12 @@ class CmaEs : public Optimizer {
 
   void Decompose() {
     eigen_generation_ = generation_;
+    if (separable_) {
+      min_eigen_ = cov_.minCoeff();
+      max_eigen_ = cov_.maxCoeff();
+      scales_ = cov_.col(0).cwiseMax(1e-300).cwiseSqrt();
+      return;
+    }
     cov_ = 0.5 * (cov_ + cov_.transpose());  // keep exact symmetry against round-off
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(cov_);
     basis_ = solver.eigenvectors();
@@ -162,7 +269,8 @@ class CmaEs : public Optimizer {
 
   bool ShouldRestart(std::size_t horizon, double generation_range) const {
     if (!mean_.allFinite() || !std::isfinite(sigma_)) return true;
-    if (sigma_ * std::sqrt(cov_.diagonal().maxCoeff()) < 1e-12 * sigma0_) return true;
+    const double max_variance = separable_ ? cov_.maxCoeff() : cov_.diagonal().maxCoeff();
+    if (sigma_ * std::sqrt(max_variance) < 1e-12 * sigma0_) return true;
     if (!(min_eigen_ > 0.0) || max_eigen_ > 1e14 * min_eigen_) return true;
     if (history_.size() >= horizon) {
       const auto [lo, hi] = std::minmax_element(history_.begin(), history_.end());
@@ -174,6 +282,7 @@ class CmaEs : public Optimizer {
   Problem problem_;
   Rng rng_;
   int n_;
+  bool separable_;  ///< sep-CMA-ES: cov_ holds only the diagonal (n × 1), basis_ is unused
   double sigma0_;
   double chi_n_ = 0.0;
   int lambda_ = 0, mu_ = 0;

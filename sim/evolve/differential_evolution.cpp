@@ -87,6 +87,45 @@ class DifferentialEvolution : public Optimizer {
   std::int64_t Evaluations() const override { return evaluations_; }
   std::string Name() const override { return "de"; }
 
+  OptimizerState SaveState() const override {
+    if (!pending_.empty()) throw std::logic_error("de: SaveState() between Ask() and Tell()");
+    OptimizerState state;
+    state.kind = Name();
+    rng_.Save(state);
+    StateWriter w(state);
+    w.Put("members", members_, problem_.dims);
+    w.Put("fitness", fitnesses_);
+    w.Put("best", best_);
+    w.Put("best_fitness", best_fitness_);
+    w.Put("evaluations", static_cast<double>(evaluations_));
+    return state;
+  }
+
+  void RestoreState(const OptimizerState& state) override {
+    if (!pending_.empty()) throw std::logic_error("de: RestoreState() between Ask() and Tell()");
+    ExpectKind(state, Name());
+    const StateReader r(state);
+    auto members = r.List("members", problem_.dims);
+    auto fitness = r.Raw("fitness");
+    if (fitness.size() != members.size() ||
+        (!members.empty() && members.size() != static_cast<std::size_t>(size_))) {
+      StateReader::Fail("the population does not fit (size " + std::to_string(size_) + ")");
+    }
+    const Eigen::MatrixXd best = r.Matrix("best", -1, -1);
+    if (best.size() != 0 && best.size() != problem_.dims)
+      StateReader::Fail("'best' has the wrong size");
+    const double best_fitness = r.Scalar("best_fitness");
+    const auto evaluations = r.Integer("evaluations");
+    Rng rng = rng_;
+    rng.Restore(state);
+    members_ = std::move(members);
+    fitnesses_ = std::move(fitness);
+    best_ = Eigen::Map<const Eigen::VectorXd>(best.data(), best.size());
+    best_fitness_ = best_fitness;
+    evaluations_ = evaluations;
+    rng_ = rng;
+  }
+
  private:
   Problem problem_;
   Rng rng_;

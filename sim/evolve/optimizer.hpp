@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,8 +28,22 @@ Problem Rastrigin(int dims, double a);
 /// along the axes, which tells coordinate-wise optimisers from rotation-invariant ones.
 Problem RotatedRastrigin(int dims, double a, std::uint64_t rotation_seed);
 
+/// An optimiser's complete state between two generations (after a Tell(), before the next
+/// Ask()), as plain data: the random engine's state and named arrays of numbers (scalars are
+/// arrays of one, matrices are column-major with their shape under NAME.shape). sim/ has no
+/// JSON; api/evolution_codec writes this to a checkpoint file. Restoring it into an optimiser
+/// made with the same config and problem continues bit for bit where the saved one stood.
+struct OptimizerState {
+  std::string kind;  ///< Name() of the optimiser that saved it
+  /// std::mt19937_64's textual state (operator<<): exact, but only portable between builds with
+  /// the same standard library.
+  std::string rng_engine;
+  std::map<std::string, std::vector<double>> values;
+};
+
 /// One generation at a time: Ask() the candidates, evaluate them (in any order, in parallel),
-/// Tell() their fitnesses in the same order. Best() is the best seen so far.
+/// Tell() their fitnesses in the same order. Best() is the best seen so far. An optimiser is
+/// used by one thread at a time.
 class Optimizer {
  public:
   virtual ~Optimizer() = default;
@@ -38,6 +53,11 @@ class Optimizer {
   virtual double BestFitness() const = 0;
   virtual std::int64_t Evaluations() const = 0;
   virtual std::string Name() const = 0;
+  /// Throws std::logic_error between an Ask() and its Tell().
+  virtual OptimizerState SaveState() const = 0;
+  /// Throws std::invalid_argument when the state is of another kind or does not fit this
+  /// optimiser's problem (dimension, population sizes); the optimiser is then unchanged.
+  virtual void RestoreState(const OptimizerState& state) = 0;
 };
 
 struct OptimizerConfig {

@@ -1,6 +1,7 @@
 #include "sim/experiments/function_optimization.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <stdexcept>
 #include <string>
 
@@ -30,15 +31,16 @@ void FunctionStudySpec::Validate() const {
 }
 
 FunctionStudy RunRastriginStudy(const FunctionStudySpec& spec, int workers,
-                                const ProgressFn& progress) {
+                                const ProgressFn& progress, const CancelToken* cancel) {
   spec.Validate();
   const Problem problem = spec.rotation_seed == 0
                               ? Rastrigin(spec.dims, spec.a)
                               : RotatedRastrigin(spec.dims, spec.a, spec.rotation_seed);
   MakeOptimizer({spec.optimizer, 1, 0}, problem);  // unknown kinds fail before any work
+  std::atomic<bool> cut{false};  // a run stopped by the cancel token before its end
   FunctionStudy study;
   study.runs.resize(spec.seeds.size());
-  ParallelFor(
+  const bool complete = ParallelFor(
       spec.seeds.size(), workers,
       [&](std::size_t i) {
         FunctionRun& run = study.runs[i];
@@ -47,6 +49,10 @@ FunctionStudy RunRastriginStudy(const FunctionStudySpec& spec, int workers,
         run.best_per_generation.reserve(static_cast<std::size_t>(spec.generations));
         for (int g = 0; g < spec.generations; ++g) {
           if (spec.max_evaluations > 0 && opt->Evaluations() >= spec.max_evaluations) break;
+          if (cancel != nullptr && cancel->load()) {
+            cut = true;  // a long run (CMA-ES: millions of evaluations) stops too
+            return;
+          }
           const auto candidates = opt->Ask();
           std::vector<double> f(candidates.size());
           for (std::size_t k = 0; k < candidates.size(); ++k) f[k] = problem.fitness(candidates[k]);
@@ -60,7 +66,11 @@ FunctionStudy RunRastriginStudy(const FunctionStudySpec& spec, int workers,
         run.best_x = opt->Best();
         run.evaluations = opt->Evaluations();
       },
-      progress);
+      progress, cancel);
+  if (!complete || cut) {
+    study.cancelled = true;
+    return study;
+  }
   std::vector<double> best;
   for (const auto& r : study.runs) best.push_back(r.best);
   study.median = Quantile(best, 0.5);

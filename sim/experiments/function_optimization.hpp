@@ -38,10 +38,14 @@ struct FunctionStudy {
   std::vector<FunctionRun> runs;  ///< in the order of spec.seeds, whatever the worker count
   double median = 0.0, q1 = 0.0, q3 = 0.0;  ///< of the runs' best values
   double success_fraction = 0.0;
+  bool cancelled = false;  ///< stopped by the cancel token: runs and summary are incomplete
 };
 
-/// Minimises Rastrigin(dims, a) once per seed, in parallel.
+/// Minimises Rastrigin(dims, a) once per seed, in parallel. `progress` counts finished seeds.
+/// `cancel` is checked between seeds and every generation; once set the study stops with
+/// `cancelled` true (a complete study does not depend on it).
 FunctionStudy RunRastriginStudy(const FunctionStudySpec& spec, int workers,
-                                const ProgressFn& progress = {});
+                                const ProgressFn& progress = {},
+                                const CancelToken* cancel = nullptr);
 
 }  // namespace hexapod

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 namespace hexapod {
 namespace {
@@ -131,6 +132,30 @@ std::optional<std::array<double, 2>> SolveLegPlaneIk(const RobotSpec& spec, doub
   const double b = l2 * std::cos(knee);
   const double hip2 = std::atan2(height_m, radial_m) - std::atan2(-b, a);
   return std::array<double, 2>{std::remainder(hip2, 2.0 * std::numbers::pi), knee};
+}
+
+std::vector<int> SelectJoints(std::string_view selector) {
+  std::vector<int> joints;
+  if (selector == "all") {
+    for (int j = 0; j < kJointCount; ++j) joints.push_back(j);
+    return joints;
+  }
+  if (const auto j = ParseJointName(selector)) return {*j};
+  std::string_view leg = selector;
+  if (leg.size() == 6 && leg.substr(4) == ".*") leg = leg.substr(0, 4);
+  if (leg.size() == 4 && leg.substr(0, 3) == "leg" && leg[3] >= '0' && leg[3] < '0' + kLegCount) {
+    for (int k = 0; k < kJointsPerLeg; ++k) joints.push_back((leg[3] - '0') * kJointsPerLeg + k);
+    return joints;
+  }
+  for (int k = 0; k < kJointsPerLeg; ++k) {
+    if (selector == JointKindName(static_cast<JointKind>(k))) {
+      for (int l = 0; l < kLegCount; ++l) joints.push_back(l * kJointsPerLeg + k);
+      return joints;
+    }
+  }
+  throw std::invalid_argument("unknown joint selector '" + std::string(selector) +
+                              "' (a joint like leg1.hip1, a leg like leg1, a kind hip1, hip2 or "
+                              "knee, or all)");
 }
 
 }  // namespace hexapod

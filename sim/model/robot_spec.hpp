@@ -7,6 +7,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 #include <string_view>
 
 namespace hexapod {
@@ -31,6 +32,10 @@ std::string_view JointKindName(JointKind kind);
 std::string JointName(int joint);
 /// Inverse of JointName; nullopt for anything else.
 std::optional<int> ParseJointName(std::string_view name);
+/// Joints a selector names, in index order: "leg1.hip1" → {3}; "leg1" or "leg1.*" → its three
+/// joints; "hip1", "hip2" or "knee" → that joint on all six legs; "all" → every joint. Throws
+/// std::invalid_argument naming the selector.
+std::vector<int> SelectJoints(std::string_view selector);
 
 /// Tripod groups: A = {0, 2, 4}, B = {1, 3, 5}.
 enum class TripodGroup { kA = 0, kB = 1 };

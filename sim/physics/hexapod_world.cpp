@@ -407,6 +407,21 @@ const RobotSpec& HexapodWorld::robot() const { return impl_->robot; }
 const PhysicsConfig& HexapodWorld::config() const { return impl_->config; }
 const TerrainGeometry& HexapodWorld::terrain() const { return impl_->terrain; }
 
+RobotPose HexapodWorld::Pose() const {
+  const auto read = [](dBodyID b) {
+    const dReal* q = dBodyGetQuaternion(b);
+    return SegmentPose{ToEigen(dBodyGetPosition(b)), Quaterniond(q[0], q[1], q[2], q[3])};
+  };
+  RobotPose pose = RobotShapes(impl_->robot);
+  pose.body.pose = read(impl_->body);
+  for (int leg = 0; leg < kLegCount; ++leg) {
+    for (int s = 0; s < kJointsPerLeg; ++s) {
+      pose.segments[leg * kJointsPerLeg + s].pose = read(impl_->segments[leg][s]);
+    }
+  }
+  return pose;
+}
+
 void HexapodWorld::ReadSensors(SensorFrame& out) const {
   const Impl& w = *impl_;
   for (int j = 0; j < kJointCount; ++j) {

@@ -7,6 +7,7 @@
 
 #include "sim/model/robot_spec.hpp"
 #include "sim/physics/physics_config.hpp"
+#include "sim/physics/robot_pose.hpp"
 #include "sim/physics/sensors.hpp"
 #include "sim/physics/terrain.hpp"
 
@@ -45,6 +46,8 @@ class HexapodWorld {
   void Step();
   /// Reads every sensor of SPEC §3 after the last Step().
   void ReadSensors(SensorFrame& out) const;
+  /// World pose and shape of the body and every segment now (for pictures).
+  RobotPose Pose() const;
 
   const RobotSpec& robot() const;
   const PhysicsConfig& config() const;

@@ -210,14 +210,18 @@ run study trainsize --data rec.csv --sizes 100000 --seeds 1 --epochs 1
 check "study with more rows than the data exits 2" test "$rc" -eq 2
 
 # --- bench -------------------------------------------------------------------------------------
-run bench --seconds 0.5 --lcnn-epochs 5 --json
+run bench --seconds 0.5 --lcnn-epochs 5 --server-sessions 2 --frame-sessions 1 --server-seconds 1 --json
 check "bench exits 0" test "$rc" -eq 0
-check "bench JSON has per-solver figures and an lcnn entry" python3 -c '
+check "bench JSON has per-solver figures, an lcnn and a server entry" python3 -c '
 import json, sys
 d = json.load(open("out.txt"))
 need = ("physics_us", "full_us", "realtime_factor")
+s = d["server"]
 sys.exit(any(k not in d["solvers"][s] for s in ("step", "quick") for k in need)
-         or not d["lcnn"]["forward_ns"] > 0 or d["lcnn"]["train_epochs"] != 5)'
+         or not d["lcnn"]["forward_ns"] > 0 or d["lcnn"]["train_epochs"] != 5
+         or s["client_errors"] != 0 or len(s["per_session"]) != 2
+         or not 0.5 < s["sim_clock_ratio_min"] <= s["sim_clock_ratio_max"] < 1.5
+         or not s["latency_ms_p95"] > 0 or not s["rss_all_sessions_mb"] > 0)'
 
 # --- evolve on Rastrigin ------------------------------------------------------------------------
 run evolve --problem rastrigin --optimizer de --generations 50 --seeds 1-4 --json ev.json \
@@ -230,11 +234,84 @@ runs = d["runs"]
 sys.exit(len(runs) != 4 or any(k not in r for r in runs for k in ("best", "location", "evaluations"))
          or any(k not in d["summary"] for k in ("median", "q1", "q3", "fraction_below")))'
 check "evolve draws a PNG" test "$(head -c 4 ev.png | tail -c 3)" = "PNG"
-run evolve --task walk
-check "evolve --task (not yet) exits 2 and says so" test "$rc" -eq 2
-check "evolve --task names what is missing" grep -q "not implemented" err.txt
 run evolve --problem rastrigin --seeds 5-1
 check "evolve with reversed seeds exits 2" test "$rc" -eq 2
+
+# --- evolve LCNN controllers of the robot (tiny: 3 joints, 0.2 s per evaluation) ------------------
+evo=(evolve --task stand --controller lcnn --joints leg1.hip1,leg1.hip2,leg4.knee --seconds 0.2
+     --no-stop)
+run "${evo[@]}" --optimizer study-ga --generations 4 --seed 3 --out evo4
+check "evolve --task stand exits 0" test "$rc" -eq 0
+check "evolve writes a model per joint, history, summary and a picture" \
+  test -s evo4/models/leg1.hip1.json -a -s evo4/models/leg4.knee.json -a -s evo4/history.csv \
+  -a -s evo4/summary.json -a -s evo4/history.png
+check "history.csv: header and one row per generation" python3 -c '
+import csv, sys
+rows = list(csv.reader(open("evo4/history.csv")))
+want = ["generation", "best", "mean", "evaluations", "best_distance_m", "best_fell",
+        "leg1.hip1", "leg1.hip2", "leg4.knee"]
+sys.exit(rows[0] != want or [r[0] for r in rows[1:]] != ["1", "2", "3", "4"])'
+check "summary.json has the documented keys" python3 -c '
+import json, sys
+d = json.load(open("evo4/summary.json"))
+need = "best_fitness distance_m evaluations wall_s seed spec joint_fitness reached_target fell".split()
+sys.exit([k for k in need if k not in d] or d["seed"] != 3 or d["evaluations"] != 5)'
+check "an evolved model records its evolution" python3 -c '
+import json, sys
+m = json.load(open("evo4/models/leg1.hip2.json"))
+sys.exit(m["format"] != "hexapod-lcnn-model" or m["evolution"]["seed"] != 3
+         or m["evolution"]["generations"] != 4 or "fitness" not in m["evolution"])'
+run simulate --seconds 0.5 --no-walk --joint leg1.hip2=lcnn:evo4/models/leg1.hip2.json
+check "an evolved model drives a joint in simulate (exit 0, or 3 if it blows up)" \
+  test "$rc" -eq 0 -o "$rc" -eq 3
+run "${evo[@]}" --optimizer study-ga --generations 2 --seed 3 --out evo2
+check "a 2-generation run exits 0" test "$rc" -eq 0
+run evolve --resume evo2 --generations 4
+check "--resume to 4 generations exits 0" test "$rc" -eq 0
+check "2 + resume to 4 gives the same history as 4 straight" cmp -s evo2/history.csv evo4/history.csv
+check "... and the same models" cmp -s evo2/models/leg1.hip1.json evo4/models/leg1.hip1.json
+run "${evo[@]}" --optimizer de --population 4 --generations 2 --workers 1 --out de1
+run "${evo[@]}" --optimizer de --population 4 --generations 2 --workers 2 --out de2
+check "de with 1 and 2 workers gives the same history" cmp -s de1/history.csv de2/history.csv
+run "${evo[@]}" --optimizer cmaes --generations 2 --out cm
+check "evolve --optimizer cmaes exits 0" test "$rc" -eq 0
+run evolve --task walk --joints leg1.hip1,leg1.hip2 --seconds 0.6 --generations 2 --no-stop \
+  --out walk
+check "evolve --task walk exits 0" test "$rc" -eq 0
+# Ctrl-C: a checkpoint, exit 1, a message saying how to resume.
+"$HEXAPOD" "${evo[@]}" --generations 1000000 --checkpoint-every 1 --out intr >out.txt 2>err.txt &
+pid=$!
+for _ in $(seq 1 600); do [[ -s intr/checkpoint.json ]] && break; sleep 0.1; done
+kill -INT "$pid"
+rc=0
+wait "$pid" || rc=$?
+check "Ctrl-C exits 1" test "$rc" -eq 1
+check "Ctrl-C says how to resume" grep -q "resume with: hexapod evolve --resume intr" err.txt
+check "Ctrl-C leaves a checkpoint and no final outputs" test -s intr/checkpoint.json -a ! -e intr/summary.json
+run evolve --resume intr --generations 1
+check "resuming to fewer generations than done exits 2" test "$rc" -eq 2
+# bad_evolve NAME PATTERN ARGS...: exit 2, a message naming the problem, no output directory.
+bad_evolve() {
+  local name=$1 pattern=$2
+  shift 2
+  rm -rf badevo
+  run evolve "$@"
+  check "$name: exits 2" test "$rc" -eq 2
+  check "$name: stderr names the problem ($pattern)" grep -Eq -- "$pattern" err.txt
+  check "$name: writes nothing" test ! -e badevo
+}
+bad_evolve "unknown task" "task" --task fly --out badevo
+bad_evolve "non-LCNN controller" "controller" --task stand --controller pid --out badevo
+bad_evolve "no --out" "--out" --task stand
+bad_evolve "unknown joint" "leg9" --task stand --joints leg9.hip1 --out badevo
+bad_evolve "missing --init directory" "nowhere" --task stand --init nowhere --out badevo
+bad_evolve "--init without the joint's model" "no model for leg1.hip1" --task stand \
+  --joints leg1.hip1 --init evo4 --out badevo
+bad_evolve "resume without a checkpoint" "checkpoint" --resume badevo
+bad_evolve "zero generations" "generations" --task stand --generations 0 --out badevo
+run "${evo[@]}" --generations 1 --out evo4
+check "an output directory that holds a run exits 2" test "$rc" -eq 2
+check "... and says to resume" grep -q -- "--resume evo4" err.txt
 
 # --- bad input: exit 2, a message naming the problem, no output -----------------------------------
 echo 'this is not json' >not_json.json
@@ -310,5 +387,68 @@ bad_suite "negative suite height" 'heights.*negative' --heights 0,-0.01
 bad_suite "empty suite heights" 'heights' --heights ''
 bad_suite "non-numeric suite height" "'x' is not a number" --heights 0,x
 bad_suite "too tall suite height" 'height must be in' --heights 2
+
+# --- render: JPEG frames and a PNG still of a walk (docs/render.md) --------------------------------
+run render --seconds 0.5 --fps 10 --size 160x120 --quality 70 --out frames
+check "render exits 0" test "$rc" -eq 0
+check "render writes 5 numbered frames" test "$(ls frames | grep -c '^frame_[0-9]\{5\}\.jpg$')" -eq 5
+check "render writes frame_00000.jpg to frame_00004.jpg" test -s frames/frame_00004.jpg
+check "render writes still.png" test -s frames/still.png
+check "render leaves no .partial file" test -z "$(ls frames | grep partial || true)"
+check "frames are 160x120 JPEGs, the still a 160x120 PNG" python3 -c '
+import struct, sys
+def jpeg_size(path):
+    b = open(path, "rb").read()
+    if b[:2] != b"\xff\xd8": sys.exit(path + ": no JPEG SOI")
+    i = 2
+    while i < len(b):
+        marker, length = b[i + 1], struct.unpack(">H", b[i + 2:i + 4])[0]
+        if marker in (0xc0, 0xc1, 0xc2):
+            h, w = struct.unpack(">HH", b[i + 5:i + 9])
+            return w, h
+        i += 2 + length
+    sys.exit(path + ": no SOF")
+for k in range(5):
+    if jpeg_size("frames/frame_%05d.jpg" % k) != (160, 120): sys.exit("frame %d size" % k)
+p = open("frames/still.png", "rb").read()
+if p[:8] != b"\x89PNG\r\n\x1a\n" or struct.unpack(">II", p[16:24]) != (160, 120):
+    sys.exit("still.png is not a 160x120 PNG")'
+run render --seconds 0.2 --fps 5 --size 64x48 --camera orbit:az=30,el=40,dist=4 --ghost \
+  --terrain boxes:height=0.03,seed=2 --joint leg1.hip1=pid:18,27,0.3 --out frames2
+check "render with orbit camera, ghost and terrain exits 0" test "$rc" -eq 0
+check "render with orbit camera writes its frames" test -s frames2/frame_00000.jpg
+# bad_render NAME PATTERN ARGS...: `render ARGS --out bad_frames` must exit 2, name the problem
+# and create nothing.
+bad_render() {
+  local name=$1 pattern=$2
+  shift 2
+  rm -rf bad_frames
+  run render --seconds 0.1 --out bad_frames "$@"
+  check "$name: exits 2" test "$rc" -eq 2
+  check "$name: stderr names the problem ($pattern)" grep -Eq -- "$pattern" err.txt
+  check "$name: creates nothing" test ! -e bad_frames
+}
+bad_render "frame size too wide" '2000x100.*1280' --size 2000x100
+bad_render "frame size not WxH" 'WIDTHxHEIGHT' --size big
+bad_render "unknown camera" 'unknown camera' --camera sideways
+bad_render "camera key of another mode" 'unknown item' --camera top:az=3
+bad_render "JPEG quality 0" 'quality' --quality 0
+bad_render "fps above 60" 'fps' --fps 61
+bad_render "unknown terrain" 'nope' --terrain nope
+bad_render "unknown joint" 'leg9' --joint leg9.hip1=pid:1,2,3
+touch not_a_dir
+run render --seconds 0.1 --out not_a_dir
+check "render --out on a file exits 2" test "$rc" -eq 2
+check "render --out on a file names it" grep -q 'not a directory' err.txt
+run bench --seconds 0.1 --solver step --lcnn-epochs 0 --server-sessions 0 --render-frames 5 --json
+check "bench --render-frames exits 0" test "$rc" -eq 0
+check "bench JSON has a render entry" python3 -c '
+import json, sys
+r = json.load(open("out.txt"))["render"]
+sys.exit(r["size"] != "640x480" or r["frames"] != 5 or r["quality"] != 80
+         or not 0 < r["render_ms"]["mean"] <= r["render_ms"]["p95"]
+         or not 0 < r["encode_ms"]["mean"] <= r["encode_ms"]["p95"]
+         or not r["first_frame_ms"] > 0 or not r["jpeg_bytes"]["mean"] > 1000
+         or not r["png_bytes"] > 1000)'
 
 echo "$passed passed, 0 failed"

@@ -54,10 +54,15 @@ TEST(JointSpecs, SelectorsNameJoints) {
 }
 
 TEST(JointSpecs, BadSelectorsThrow) {
-  for (const char* bad : {"leg6.hip1", "leg1.ankle", "leg1", "", "leg6.*", "leg1.", "leg1.*x",
+  for (const char* bad : {"leg6.hip1", "leg1.ankle", "leg6", "", "leg6.*", "leg1.", "leg1.*x",
                           "leg10.hip1", "Leg1.hip1", "leg1.hip1 ", "ALL", "leg-.hip1"}) {
     EXPECT_THROW(ParseJointSelector(bad), std::invalid_argument) << "'" << bad << "'";
   }
+}
+
+TEST(JointSpecs, LegAndKindSelectorsAsTheServerTakesThem) {
+  EXPECT_EQ(ParseJointSelector("leg1"), (std::vector<int>{3, 4, 5}));
+  EXPECT_EQ(ParseJointSelector("hip2"), (std::vector<int>{1, 4, 7, 10, 13, 16}));
 }
 
 TEST(JointSpecs, ParsesAssignment) {

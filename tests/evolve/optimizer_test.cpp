@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -329,6 +330,302 @@ TEST(StudyGa, ImprovesOnRastrigin) {
   }
   std::printf("[ study-ga ] %d/10 seeds below f = 0.9 after 3000 generations\n", below_first_ring);
   EXPECT_GE(below_first_ring, 1);
+}
+
+// --- the study GA's per-joint form ------------------------------------------------------------
+
+/// Two starting genotypes per population, rows × cols, with distinct known values.
+std::vector<std::vector<Eigen::MatrixXd>> Starts(int populations, int rows, int cols) {
+  std::vector<std::vector<Eigen::MatrixXd>> starts(populations);
+  for (int p = 0; p < populations; ++p) {
+    starts[p].push_back(Eigen::MatrixXd::Constant(rows, cols, 1.0 + p));   // A: the fitter
+    starts[p].push_back(Eigen::MatrixXd::Constant(rows, cols, -1.0 - p));  // B
+  }
+  return starts;
+}
+
+StudyGaSettings NoMutation(Crossover crossover) {
+  StudyGaSettings s;
+  s.crossover = crossover;
+  s.mutation_probability = 0.0;
+  return s;
+}
+
+/// Tells the starting pair with population fitnesses (A fitter than B) and asks for a child.
+std::vector<Eigen::MatrixXd> FirstChild(StudyGa& ga, int populations, int rows, int cols) {
+  const auto start = ga.Ask();
+  EXPECT_EQ(start.size(), 2u);
+  ga.TellPerPopulation(
+      {1.0, 0.0}, {std::vector<double>(populations, 1.0), std::vector<double>(populations, 0.0)});
+  const auto child = ga.Ask();
+  EXPECT_EQ(child.size(), 1u);
+  std::vector<Eigen::MatrixXd> out;
+  for (int p = 0; p < populations; ++p) {
+    out.push_back(Eigen::Map<const Eigen::MatrixXd>(child[0].data() + p * rows * cols, rows, cols));
+  }
+  return out;
+}
+
+TEST(StudyGaPerJoint, FirstAskReturnsTheStartsConcatenated) {
+  StudyGa ga(Starts(3, 2, 2), Direction::kMaximise, 1, {});
+  const auto start = ga.Ask();
+  ASSERT_EQ(start.size(), 2u);
+  ASSERT_EQ(start[0].size(), 12);
+  EXPECT_EQ(start[0].segment(0, 4), Eigen::VectorXd::Constant(4, 1.0));
+  EXPECT_EQ(start[0].segment(8, 4), Eigen::VectorXd::Constant(4, 3.0));
+  EXPECT_EQ(start[1].segment(4, 4), Eigen::VectorXd::Constant(4, -2.0));
+  EXPECT_EQ(ga.PopulationCount(), 3);
+  EXPECT_THROW(StudyGa({}, Direction::kMaximise, 1, {}), std::invalid_argument);
+  auto one = Starts(1, 2, 2);
+  one[0].pop_back();
+  EXPECT_THROW(StudyGa(one, Direction::kMaximise, 1, {}), std::invalid_argument);
+  auto mixed = Starts(1, 2, 2);
+  mixed[0][1] = Eigen::MatrixXd::Zero(3, 2);
+  EXPECT_THROW(StudyGa(mixed, Direction::kMaximise, 1, {}), std::invalid_argument);
+}
+
+TEST(StudyGaPerJoint, BlendCrossoverPerWeight) {
+  StudyGa ga(Starts(2, 3, 4), Direction::kMaximise, 7, NoMutation(Crossover::kBlend));
+  const auto child = FirstChild(ga, 2, 3, 4);
+  for (int p = 0; p < 2; ++p) {
+    const double a = 1.0 + p, b = -1.0 - p;
+    // Every weight on the segment between its parents, and the m differ per weight.
+    EXPECT_TRUE((child[p].array() <= a).all() && (child[p].array() >= b).all()) << p;
+    EXPECT_GT(child[p].maxCoeff() - child[p].minCoeff(), 0.1) << p;
+  }
+}
+
+TEST(StudyGaPerJoint, MeanCrossoverIsTheMidpoint) {
+  auto starts = Starts(1, 3, 4);
+  starts[0][1] = Eigen::MatrixXd::Constant(3, 4, 3.0);
+  starts[0][1](2, 3) = 7.0;
+  StudyGa ga(starts, Direction::kMaximise, 7, NoMutation(Crossover::kMean));
+  const auto child = FirstChild(ga, 1, 3, 4);
+  Eigen::MatrixXd expected = Eigen::MatrixXd::Constant(3, 4, 2.0);
+  expected(2, 3) = 4.0;
+  EXPECT_EQ(child[0], expected);
+}
+
+/// The cut points seen over many seeds: every child is A up to the cut, B after it.
+std::set<int> CutPoints(Crossover crossover, int rows, int cols) {
+  std::set<int> cuts;
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    StudyGa ga(Starts(1, rows, cols), Direction::kMaximise, seed, NoMutation(crossover));
+    const Eigen::MatrixXd child = FirstChild(ga, 1, rows, cols)[0];
+    const int lines = crossover == Crossover::kColumn ? cols : rows;
+    int cut = 0;
+    while (cut < lines && (crossover == Crossover::kColumn ? child.col(cut).isConstant(1.0)
+                                                           : child.row(cut).isConstant(1.0))) {
+      ++cut;
+    }
+    for (int k = cut; k < lines; ++k) {
+      EXPECT_TRUE(crossover == Crossover::kColumn ? child.col(k).isConstant(-1.0)
+                                                  : child.row(k).isConstant(-1.0))
+          << "seed " << seed << " line " << k;
+    }
+    cuts.insert(cut);
+  }
+  return cuts;
+}
+
+TEST(StudyGaPerJoint, SinglePointByColumn) {
+  // 43 × 16 as in the study: the cut falls strictly inside, anywhere in 1..15.
+  const std::set<int> cuts = CutPoints(Crossover::kColumn, 43, 16);
+  EXPECT_GE(*cuts.begin(), 1);
+  EXPECT_LE(*cuts.rbegin(), 15);
+  EXPECT_GE(cuts.size(), 10u);
+}
+
+TEST(StudyGaPerJoint, SinglePointByRow) {
+  const std::set<int> cuts = CutPoints(Crossover::kRow, 6, 3);
+  EXPECT_EQ(cuts, (std::set<int>{1, 2, 3, 4, 5}));
+}
+
+TEST(StudyGaPerJoint, MutationStepIsBoundedAndFlooredOnRequest) {
+  for (MutationDraw draw : {MutationDraw::kSymmetric, MutationDraw::kFloored}) {
+    StudyGaSettings s;
+    s.crossover = Crossover::kMean;
+    s.mutation_probability = 1.0;
+    s.mutation = draw;
+    s.max_size = 2;  // children (fitness 0, not above the weakest) never join: parents stay A, A
+    auto starts = Starts(1, 43, 16);
+    starts[0][1] = starts[0][0];  // identical parents: the child minus A is pure mutation
+    StudyGa ga(starts, Direction::kMaximise, 3, s);
+    ga.Ask();
+    ga.TellPerPopulation({1.0, 0.0}, {{1.0}, {0.0}});
+    for (int g = 1; g <= 5; ++g) {
+      const auto child = ga.Ask();
+      const Eigen::ArrayXd step = (child[0].array() - 1.0).abs();
+      ga.TellPerPopulation({0.0}, {{0.0}});
+      // |a·r|/(0.1·g) with |a| ≤ 1, r ≤ 5; floored: |a| ≥ 0.1 and r ≥ 1.
+      EXPECT_LE(step.maxCoeff(), 50.0 / g + 1e-12);
+      if (draw == MutationDraw::kFloored) {
+        EXPECT_GE(step.minCoeff(), 1.0 / g - 1e-12);
+      } else {
+        EXPECT_LT(step.minCoeff(), 1.0 / g);  // 688 draws: some |a·r| < 0.1
+      }
+    }
+  }
+}
+
+TEST(StudyGaPerJoint, EachPopulationGrowsToTheCapThenReplacesItsWeakest) {
+  StudyGaSettings s;
+  s.max_size = 4;
+  StudyGa ga(Starts(2, 2, 2), Direction::kMaximise, 5, s);
+  ga.Ask();
+  ga.TellPerPopulation({0.0, 0.0}, {{0.5, 0.5}, {0.1, 0.1}});
+  for (int g = 1; g <= 2; ++g) {
+    ga.Ask();
+    ga.TellPerPopulation({0.0}, {{0.2 + g, 0.2}});
+    EXPECT_EQ(ga.Members(0).size(), static_cast<std::size_t>(2 + g));
+    EXPECT_EQ(ga.Members(1).size(), static_cast<std::size_t>(2 + g));
+  }
+  // Full. Population 0's child beats its weakest (0.1); population 1's (0.05) does not.
+  const std::vector<Eigen::MatrixXd> before1 = ga.Members(1);
+  const auto child = ga.Ask();
+  ga.TellPerPopulation({0.0}, {{0.3, 0.05}});
+  EXPECT_EQ(ga.MemberFitnesses(0), (std::vector<double>{0.5, 0.3, 1.2, 2.2}));
+  EXPECT_EQ(ga.Members(0)[1],
+            Eigen::MatrixXd(Eigen::Map<const Eigen::MatrixXd>(child[0].data(), 2, 2)));
+  EXPECT_EQ(ga.MemberFitnesses(1), (std::vector<double>{0.5, 0.1, 0.2, 0.2}));
+  EXPECT_EQ(ga.Members(1), before1);
+  EXPECT_DOUBLE_EQ(ga.FittestFitness(0), 2.2);
+}
+
+TEST(StudyGaPerJoint, MinimiseFlipsFittestAndWeakest) {
+  StudyGaSettings s;
+  s.max_size = 2;
+  StudyGa ga(Starts(1, 1, 3), Direction::kMinimise, 2, s);
+  ga.Ask();
+  ga.TellPerPopulation({3.0, 1.0}, {{3.0}, {1.0}});
+  EXPECT_DOUBLE_EQ(ga.FittestFitness(0), 1.0);
+  EXPECT_EQ(ga.Fittest(0), Eigen::MatrixXd::Constant(1, 3, -1.0));
+  ga.Ask();
+  ga.TellPerPopulation({2.0}, {{2.0}});  // beats 3.0 when minimising
+  EXPECT_EQ(ga.MemberFitnesses(0), (std::vector<double>{2.0, 1.0}));
+  EXPECT_DOUBLE_EQ(ga.BestFitness(), 1.0);
+}
+
+TEST(StudyGaPerJoint, EvolvedJointsFreeze) {
+  StudyGaSettings s;
+  s.freeze_at = 0.9;
+  StudyGa ga(Starts(2, 2, 3), Direction::kMaximise, 4, s);
+  ga.Ask();
+  ga.TellPerPopulation({0.5, 0.4}, {{0.95, 0.2}, {0.3, 0.1}});
+  EXPECT_TRUE(ga.Frozen(0));
+  EXPECT_FALSE(ga.Frozen(1));
+  const std::vector<Eigen::MatrixXd> members0 = ga.Members(0);
+  for (int g = 0; g < 5; ++g) {
+    const auto child = ga.Ask();
+    // The frozen joint's child is its fittest member, unchanged; the other one evolves.
+    EXPECT_EQ(child[0].segment(0, 6), Eigen::VectorXd::Constant(6, 1.0));
+    EXPECT_NE(child[0].segment(6, 6), Eigen::VectorXd::Constant(6, 2.0));
+    ga.TellPerPopulation({0.6}, {{0.99, 0.55 + 0.1 * g}});
+  }
+  EXPECT_EQ(ga.Members(0), members0);  // even a fitter child does not get in
+  EXPECT_EQ(ga.MemberFitnesses(0), (std::vector<double>{0.95, 0.3}));
+  EXPECT_EQ(ga.Members(1).size(), 7u);
+  EXPECT_TRUE(ga.Frozen(1));  // reached 0.9 at the fifth child
+}
+
+TEST(StudyGaPerJoint, BestIsTheBestCandidateByGlobalFitness) {
+  StudyGa ga(Starts(2, 1, 2), Direction::kMaximise, 9, {});
+  const auto start = ga.Ask();
+  ga.TellPerPopulation({0.2, 0.7}, {{0.9, 0.1}, {0.1, 0.9}});
+  EXPECT_EQ(ga.Best(), start[1]);
+  EXPECT_DOUBLE_EQ(ga.BestFitness(), 0.7);
+  EXPECT_EQ(ga.Evaluations(), 2);
+  EXPECT_THROW(ga.TellPerPopulation({0.1}, {{0.1, 0.1}}), std::logic_error);
+  ga.Ask();
+  EXPECT_THROW(ga.TellPerPopulation({0.1}, {{0.1}}), std::invalid_argument);
+}
+
+TEST(StudyGaPerJoint, CrossoverNames) {
+  for (Crossover c : {Crossover::kBlend, Crossover::kMean, Crossover::kColumn, Crossover::kRow,
+                      Crossover::kAny}) {
+    EXPECT_EQ(ParseCrossover(CrossoverName(c)), c);
+  }
+  EXPECT_THROW(ParseCrossover("uniform"), std::invalid_argument);
+}
+
+// --- saving and restoring state ----------------------------------------------------------------
+
+/// Runs `rounds` ask/tell rounds on Rastrigin; returns every candidate asked.
+std::vector<Eigen::VectorXd> Rounds(Optimizer& optimizer, const Problem& problem, int rounds) {
+  std::vector<Eigen::VectorXd> asked;
+  for (int r = 0; r < rounds; ++r) {
+    const auto candidates = optimizer.Ask();
+    std::vector<double> f;
+    for (const auto& x : candidates) f.push_back(problem.fitness(x));
+    optimizer.Tell(f);
+    asked.insert(asked.end(), candidates.begin(), candidates.end());
+  }
+  return asked;
+}
+
+TEST(OptimizerState, RestoredOptimizerContinuesBitForBit) {
+  // 1200 dimensions puts CMA-ES in its separable mode; 3 in its full one.
+  for (int dims : {3, 1200}) {
+    const Problem problem = ShiftedRastrigin(dims, 2.0, 0.7);
+    for (const std::string kind : {"study-ga", "de", "cmaes"}) {
+      auto original = MakeOptimizer({kind, 21, 0}, problem);
+      Rounds(*original, problem, 7);
+      const OptimizerState saved = original->SaveState();
+      EXPECT_EQ(saved.kind, kind);
+      auto restored = MakeOptimizer({kind, 999, 0}, problem);  // another seed: all from state
+      restored->RestoreState(saved);
+      const auto a = Rounds(*original, problem, 9);
+      const auto b = Rounds(*restored, problem, 9);
+      EXPECT_EQ(a, b) << kind << " " << dims;
+      EXPECT_EQ(original->Best(), restored->Best()) << kind;
+      EXPECT_EQ(original->BestFitness(), restored->BestFitness()) << kind;
+      EXPECT_EQ(original->Evaluations(), restored->Evaluations()) << kind;
+    }
+  }
+}
+
+TEST(OptimizerState, RefusesForeignOrMisfittingStateAndMidRoundSaves) {
+  const Problem problem = Rastrigin(2, 2.0);
+  auto de = MakeOptimizer({"de", 1, 0}, problem);
+  auto cmaes = MakeOptimizer({"cmaes", 1, 0}, problem);
+  Rounds(*de, problem, 2);
+  EXPECT_THROW(cmaes->RestoreState(de->SaveState()), std::invalid_argument);
+  auto de3 = MakeOptimizer({"de", 1, 0}, Rastrigin(3, 2.0));
+  EXPECT_THROW(de3->RestoreState(de->SaveState()), std::invalid_argument);
+  OptimizerState broken = de->SaveState();
+  broken.rng_engine = "not an engine";
+  auto other = MakeOptimizer({"de", 5, 0}, problem);
+  const auto before = Rounds(*MakeOptimizer({"de", 5, 0}, problem), problem, 1);
+  EXPECT_THROW(other->RestoreState(broken), std::invalid_argument);
+  EXPECT_EQ(Rounds(*other, problem, 1), before);  // unchanged by the failed restore
+  de->Ask();
+  EXPECT_THROW(de->SaveState(), std::logic_error);
+}
+
+TEST(OptimizerState, PerJointStudyGaRoundTrip) {
+  StudyGaSettings s;
+  s.max_size = 3;
+  s.freeze_at = 0.8;
+  StudyGa a(Starts(2, 3, 2), Direction::kMaximise, 13, s);
+  StudyGa b(Starts(2, 3, 2), Direction::kMaximise, 77, s);
+  const auto feed = [](StudyGa& ga, int round) {
+    const auto c = ga.Ask();
+    std::vector<std::vector<double>> per;
+    std::vector<double> global;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const double f0 = 1.0 / (1.0 + c[k].head(6).squaredNorm());
+      const double f1 = 0.1 * round + 0.01 * static_cast<double>(k);
+      per.push_back({f0, f1});
+      global.push_back(f0 + f1);
+    }
+    ga.TellPerPopulation(global, per);
+    return c;
+  };
+  for (int r = 0; r < 6; ++r) feed(a, r);
+  b.RestoreState(a.SaveState());
+  for (int r = 6; r < 12; ++r) EXPECT_EQ(feed(a, r), feed(b, r)) << r;
+  EXPECT_EQ(a.Frozen(1), b.Frozen(1));
+  EXPECT_EQ(a.Members(0), b.Members(0));
 }
 
 }  // namespace

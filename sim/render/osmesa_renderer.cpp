@@ -1,0 +1,920 @@
+// Fixed-function OpenGL on OSMesa: the only file of the project that includes GL.
+//
+// What a frame costs on llvmpipe is mostly per draw call and per pixel, so: the robot, its
+// shadow, the arrows and the ghost are each one batched draw of CPU-transformed meshes; the
+// ground, terrain boxes and height fields are display lists in tiles, culled to the view; fog
+// and textures only where they show; opaque parts nearest first so that hidden pixels fail the
+// depth test early.
+
+#include "sim/render/osmesa_renderer.hpp"
+
+#include <GL/osmesa.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hexapod::render {
+namespace {
+
+using Eigen::Affine3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+using Eigen::Vector3f;
+
+constexpr double kPi = std::numbers::pi;
+
+// Drawing constants (metres unless stated).
+constexpr int kBodySides = 48;
+constexpr int kLimbSides = 8;  // a leg is ~8 px wide at 640x480: enough
+constexpr int kHemisphereStacks = 2;
+constexpr double kCheckerM = 0.5;
+constexpr double kGroundHalfExtentM = 80.0;  // around the robot, past the fog's end
+// Distance fog hides where the ground ends; it starts this far beyond the robot.
+constexpr double kFogBeyondRobotM = 6.0;
+constexpr double kFogDepthM = 30.0;  // from no fog to all fog
+constexpr double kTerrainDrawRadiusM = 30.0;
+constexpr double kBoxDrawRadiusM = 20.0;
+constexpr double kFieldNearM = 5.0;  // height-field tiles this close get the finer mesh
+constexpr double kBoxTileM = 4.0;    // terrain boxes are drawn in tiles of this side
+constexpr double kTrailLiftM = 0.012;
+constexpr float kTrailWidthPx = 3.0f;
+constexpr double kForceMetresPerNewton = 0.006;  // standing: 15.7 N → 9 cm
+constexpr double kForceMaxLengthM = 0.8;
+constexpr double kForceMinNewton = 1.0;
+constexpr double kArrowShaftRadiusM = 0.007;
+constexpr double kArrowHeadRadiusM = 0.018;
+constexpr float kFootGlow = 0.4f;
+constexpr double kFootRadiusScale = 1.6;   // foot ball radius / tibia radius
+constexpr double kGhostRadiusScale = 0.6;  // thinner: hidden inside a segment on target
+constexpr float kShadowAlpha = 0.35f;
+constexpr double kShadowLiftM = 0.003;
+
+// The light: mostly from above, a little from behind on the left (seen by the default camera, so
+// shadows fall to the front right, in view); a dim fill from the other side keeps shaded faces
+// readable. Together they light a surface facing straight up with exactly 1.0, so up-facing
+// surfaces show their palette colour: the ground is drawn unlit in it.
+const Vector3d kKeyLight = Vector3d(-0.5, -0.35, 0.8).normalized();
+const Vector3d kFillLight = Vector3d(0.6, 0.5, 0.35).normalized();
+constexpr float kKeyAmbient = 0.38f;
+constexpr float kFillDiffuse = 0.15f;
+const float kKeyDiffuse =
+    static_cast<float>((1.0 - kKeyAmbient - kFillDiffuse * kFillLight.z()) / kKeyLight.z());
+
+void Colour(Rgb c, float alpha = 1.0f) {
+  glColor4f(c.r / 255.0f, c.g / 255.0f, c.b / 255.0f, alpha);
+}
+
+// --- meshes on the CPU, batched into one draw call -----------------------------------------
+
+/// A unit solid as indexed triangles (counter-clockwise seen from outside), normals unit.
+struct Mesh {
+  std::vector<Vector3d> position, normal;
+  std::vector<GLuint> index;
+
+  GLuint Add(const Vector3d& p, const Vector3d& n) {
+    position.push_back(p);
+    normal.push_back(n);
+    return static_cast<GLuint>(position.size() - 1);
+  }
+  void Triangle(GLuint a, GLuint b, GLuint c) { index.insert(index.end(), {a, b, c}); }
+  void Quad(GLuint a, GLuint b, GLuint c, GLuint d) {  // a b c d counter-clockwise
+    Triangle(a, b, c);
+    Triangle(a, c, d);
+  }
+};
+
+// Radius 1 along Z, z in [-0.5, 0.5]; optional flat caps.
+Mesh CylinderMesh(int sides, bool caps) {
+  Mesh m;
+  for (int i = 0; i <= sides; ++i) {
+    const double a = 2.0 * kPi * i / sides;
+    const Vector3d n(std::cos(a), std::sin(a), 0.0);
+    m.Add(n + Vector3d(0, 0, -0.5), n);
+    m.Add(n + Vector3d(0, 0, 0.5), n);
+  }
+  for (int i = 0; i < sides; ++i) {
+    const GLuint b0 = 2 * i, t0 = b0 + 1, b1 = b0 + 2, t1 = b0 + 3;
+    m.Quad(b0, b1, t1, t0);
+  }
+  if (!caps) return m;
+  for (const double z : {0.5, -0.5}) {
+    const Vector3d n(0.0, 0.0, z > 0 ? 1.0 : -1.0);
+    const GLuint centre = m.Add(Vector3d(0.0, 0.0, z), n);
+    const GLuint first = centre + 1;
+    for (int i = 0; i <= sides; ++i) {
+      const double a = 2.0 * kPi * i / sides;
+      m.Add(Vector3d(std::cos(a), std::sin(a), z), n);
+    }
+    for (int i = 0; i < sides; ++i) {
+      if (z > 0) {
+        m.Triangle(centre, first + i, first + i + 1);
+      } else {
+        m.Triangle(centre, first + i + 1, first + i);
+      }
+    }
+  }
+  return m;
+}
+
+// Radius 1, z >= 0.
+Mesh HemisphereMesh(int sides, int stacks) {
+  Mesh m;
+  for (int k = 0; k <= stacks; ++k) {
+    const double p = 0.5 * kPi * k / stacks;
+    for (int i = 0; i <= sides; ++i) {
+      const double a = 2.0 * kPi * i / sides;
+      const Vector3d n(std::cos(p) * std::cos(a), std::cos(p) * std::sin(a), std::sin(p));
+      m.Add(n, n);
+    }
+  }
+  const auto at = [&](int k, int i) { return static_cast<GLuint>(k * (sides + 1) + i); };
+  for (int k = 0; k < stacks; ++k) {
+    for (int i = 0; i < sides; ++i) m.Quad(at(k, i), at(k, i + 1), at(k + 1, i + 1), at(k + 1, i));
+  }
+  return m;
+}
+
+// Base (radius 1) at z = 0, apex at z = 1, with its base cap.
+Mesh ConeMesh(int sides) {
+  Mesh m;
+  const double k = 1.0 / std::sqrt(2.0);
+  for (int i = 0; i < sides; ++i) {
+    const double a0 = 2.0 * kPi * i / sides, a1 = 2.0 * kPi * (i + 1) / sides;
+    const double am = 0.5 * (a0 + a1);
+    const GLuint apex = m.Add({0, 0, 1}, k * Vector3d(std::cos(am), std::sin(am), 1.0));
+    const GLuint b0 =
+        m.Add({std::cos(a0), std::sin(a0), 0}, k * Vector3d(std::cos(a0), std::sin(a0), 1.0));
+    const GLuint b1 =
+        m.Add({std::cos(a1), std::sin(a1), 0}, k * Vector3d(std::cos(a1), std::sin(a1), 1.0));
+    m.Triangle(b0, b1, apex);
+  }
+  const GLuint centre = m.Add({0, 0, 0}, {0, 0, -1});
+  for (int i = 0; i <= sides; ++i) {
+    const double a = 2.0 * kPi * i / sides;
+    m.Add({std::cos(a), std::sin(a), 0}, {0, 0, -1});
+  }
+  for (int i = 0; i < sides; ++i) m.Triangle(centre, centre + 2 + i, centre + 1 + i);
+  return m;
+}
+
+// Sides 1, centred on the origin.
+Mesh CubeMesh() {
+  Mesh m;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const double sign : {1.0, -1.0}) {
+      Vector3d n = Vector3d::Zero();
+      n[axis] = sign;
+      // u × v = n: the corners run counter-clockwise seen from outside.
+      const Vector3d u = n.unitOrthogonal(), v = n.cross(u);
+      const GLuint a = m.Add(0.5 * (n - u - v), n), b = m.Add(0.5 * (n + u - v), n);
+      const GLuint c = m.Add(0.5 * (n + u + v), n), d = m.Add(0.5 * (n - u + v), n);
+      m.Quad(a, b, c, d);
+    }
+  }
+  return m;
+}
+
+/// Vertices of many solids drawn with one glDrawElements. Reused frame after frame: once its
+/// vectors have grown, adding allocates nothing.
+struct Batch {
+  std::vector<float> position, normal;
+  std::vector<std::uint8_t> rgba;
+  std::vector<GLuint> index;
+
+  void Clear() {
+    position.clear();
+    normal.clear();
+    rgba.clear();
+    index.clear();
+  }
+  bool empty() const { return index.empty(); }
+
+  /// `mesh` moved by `transform` (any affine map: normals follow its inverse transpose).
+  void Add(const Mesh& mesh, const Affine3d& transform, Rgb colour, std::uint8_t alpha = 255) {
+    const auto base = static_cast<GLuint>(position.size() / 3);
+    const Eigen::Matrix3d normal_map = transform.linear().inverse().transpose();
+    for (std::size_t v = 0; v < mesh.position.size(); ++v) {
+      const Vector3d p = transform * mesh.position[v];
+      const Vector3d n = (normal_map * mesh.normal[v]).normalized();
+      position.insert(position.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                       static_cast<float>(p.z())});
+      normal.insert(normal.end(), {static_cast<float>(n.x()), static_cast<float>(n.y()),
+                                   static_cast<float>(n.z())});
+      rgba.insert(rgba.end(), {colour.r, colour.g, colour.b, alpha});
+    }
+    for (const GLuint i : mesh.index) index.push_back(base + i);
+  }
+
+  /// One draw call. `lit`: with normals and per-vertex colours; otherwise positions only, in the
+  /// colour in force.
+  void Draw(bool lit) const {
+    if (empty()) return;
+    glEnableClientState(GL_VERTEX_ARRAY);
+    glVertexPointer(3, GL_FLOAT, 0, position.data());
+    if (lit) {
+      glEnableClientState(GL_NORMAL_ARRAY);
+      glNormalPointer(GL_FLOAT, 0, normal.data());
+      glEnableClientState(GL_COLOR_ARRAY);
+      glColorPointer(4, GL_UNSIGNED_BYTE, 0, rgba.data());
+    }
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(index.size()), GL_UNSIGNED_INT, index.data());
+    glDisableClientState(GL_COLOR_ARRAY);
+    glDisableClientState(GL_NORMAL_ARRAY);
+    glDisableClientState(GL_VERTEX_ARRAY);
+  }
+};
+
+/// The unit meshes of the robot at one level of detail.
+struct SolidMeshes {
+  Mesh body, cylinder, tube, hemisphere;
+  SolidMeshes(int body_sides, int sides, int stacks)
+      : body(CylinderMesh(body_sides, true)),
+        cylinder(CylinderMesh(sides, true)),
+        tube(CylinderMesh(sides, false)),
+        hemisphere(HemisphereMesh(sides, stacks)) {}
+};
+
+Affine3d PoseTransform(const SegmentPose& pose) {
+  return Eigen::Translation3d(pose.position) * pose.orientation.normalized();
+}
+
+Affine3d Scaling(double x, double y, double z) { return Affine3d(Eigen::Scaling(x, y, z)); }
+
+// A solid into a batch, its radius scaled by `radius_scale` (the ghost is thinner).
+void AddSolid(Batch& batch, const SolidMeshes& meshes, const Solid& solid, Rgb colour,
+              std::uint8_t alpha = 255, double radius_scale = 1.0) {
+  const Shape& s = solid.shape;
+  const Affine3d pose = PoseTransform(solid.pose);
+  const double r = s.radius_m * radius_scale;
+  switch (s.kind) {
+    case ShapeKind::kBox: {
+      static const Mesh cube = CubeMesh();
+      batch.Add(cube, pose * Scaling(s.box_m.x(), s.box_m.y(), s.box_m.z()), colour, alpha);
+      break;
+    }
+    case ShapeKind::kCylinder:
+      batch.Add(s.radius_m > 0.1 ? meshes.body : meshes.cylinder, pose * Scaling(r, r, s.length_m),
+                colour, alpha);
+      break;
+    case ShapeKind::kCapsule: {
+      const double straight = s.length_m - 2.0 * s.radius_m;
+      if (straight > 1e-9) batch.Add(meshes.tube, pose * Scaling(r, r, straight), colour, alpha);
+      const double half = 0.5 * std::max(0.0, straight);
+      batch.Add(meshes.hemisphere, pose * Eigen::Translation3d(0, 0, half) * Scaling(r, r, r),
+                colour, alpha);
+      // The other end turned over (a rotation: mirroring would turn the faces inside out).
+      batch.Add(meshes.hemisphere,
+                pose * Eigen::Translation3d(0, 0, -half) *
+                    Eigen::AngleAxisd(kPi, Vector3d::UnitX()) * Scaling(r, r, r),
+                colour, alpha);
+      break;
+    }
+  }
+}
+
+// RGB texels of one metre of ground: 0.5 m checker squares and, when `line` is set, a 2-texel
+// line along each whole metre.
+constexpr int kCheckerTexels = 128;
+std::vector<std::uint8_t> CheckerTexels(Rgb light, Rgb dark, const Rgb* line) {
+  std::vector<std::uint8_t> t(kCheckerTexels * kCheckerTexels * 3);
+  const int half = kCheckerTexels / 2;
+  for (int y = 0; y < kCheckerTexels; ++y) {
+    for (int x = 0; x < kCheckerTexels; ++x) {
+      // Square (i, j) (x in [0.5 i, 0.5 i + 0.5)) is dark when i + j is odd.
+      Rgb c = ((x < half) != (y < half)) ? dark : light;
+      const bool edge = x == 0 || y == 0 || x == kCheckerTexels - 1 || y == kCheckerTexels - 1;
+      if (line != nullptr && edge) c = *line;
+      std::uint8_t* p = &t[(y * kCheckerTexels + x) * 3];
+      p[0] = c.r;
+      p[1] = c.g;
+      p[2] = c.b;
+    }
+  }
+  return t;
+}
+
+// A repeating, mipmapped texture of those texels.
+GLuint MakeCheckerTexture(const std::vector<std::uint8_t>& texels) {
+  GLuint t = 0;
+  glGenTextures(1, &t);
+  glBindTexture(GL_TEXTURE_2D, t);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  // Mipmaps blend the squares far away instead of shimmering.
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_GENERATE_MIPMAP, GL_TRUE);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, kCheckerTexels, kCheckerTexels, 0, GL_RGB,
+               GL_UNSIGNED_BYTE, texels.data());
+  return t;
+}
+
+// Texture coordinates s, t = world x, y (one repeat per metre) for what follows.
+void BeginWorldTexture(GLuint texture, GLint env_mode) {
+  glEnable(GL_TEXTURE_2D);
+  glBindTexture(GL_TEXTURE_2D, texture);
+  glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, env_mode);
+  glEnable(GL_TEXTURE_GEN_S);
+  glEnable(GL_TEXTURE_GEN_T);
+}
+
+void EndWorldTexture() {
+  glDisable(GL_TEXTURE_GEN_S);
+  glDisable(GL_TEXTURE_GEN_T);
+  glDisable(GL_TEXTURE_2D);
+}
+
+// The projection of everything onto the plane n·p + d = 0 along the (directional) light l:
+// M = (n·l) I − L Pᵀ with P = (n, d), L = (l, 0). Column-major.
+Eigen::Matrix4d ShadowMatrix(const Vector3d& n, double d, const Vector3d& l) {
+  const Eigen::Vector4d plane(n.x(), n.y(), n.z(), d);
+  const Eigen::Vector4d light(l.x(), l.y(), l.z(), 0.0);
+  return plane.dot(light) * Eigen::Matrix4d::Identity() - light * plane.transpose();
+}
+
+double GroundHeight(const Scene& scene, double x, double y) {
+  return scene.terrain ? scene.terrain->HeightAt(x, y) : 0.0;
+}
+
+Rgb Scaled(Rgb c, float k) {
+  return {static_cast<std::uint8_t>(std::lround(c.r * k)),
+          static_cast<std::uint8_t>(std::lround(c.g * k)),
+          static_cast<std::uint8_t>(std::lround(c.b * k))};
+}
+
+GLuint Compile(const auto& emit) {
+  const GLuint list = glGenLists(1);
+  glNewList(list, GL_COMPILE);
+  emit();
+  glEndList();
+  return list;
+}
+
+/// A piece of terrain in a display list (two levels of detail for height fields) and the
+/// sphere that bounds it, for culling.
+struct Tile {
+  GLuint near_list = 0, far_list = 0;  // the same list when both levels coincide
+  Vector3d centre = Vector3d::Zero();
+  double radius = 0.0;
+  bool field = false;  // a height-field tile (textured) rather than boxes
+};
+
+// Height-field tiles of about 2 m at two levels of detail: samples about every 0.25 m near the
+// robot, every 1 m farther (llvmpipe pays per triangle; the checker squares come from a
+// texture, not from the mesh).
+void AddFieldTiles(const HeightGrid& g, std::vector<Tile>& tiles) {
+  if (g.nx < 2 || g.ny < 2) return;
+  // Sample positions: the grid's own, subdivided where it is coarser than 1 m (a slope is one
+  // 8 m cell wide).
+  const int fx = std::max(1, static_cast<int>(std::ceil(g.dx_m)));
+  const int fy = std::max(1, static_cast<int>(std::ceil(g.dy_m)));
+  const int nx = (g.nx - 1) * fx + 1, ny = (g.ny - 1) * fy + 1;
+  const double sx = g.dx_m / fx, sy = g.dy_m / fy;
+  std::vector<double> z(static_cast<std::size_t>(nx) * ny);
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) z[iy * nx + ix] = g.At(g.x0_m + ix * sx, g.y0_m + iy * sy);
+  }
+  const auto height = [&](int ix, int iy) {
+    return z[std::clamp(iy, 0, ny - 1) * nx + std::clamp(ix, 0, nx - 1)];
+  };
+  const auto x_of = [&](int ix) { return g.x0_m + ix * sx; };
+  const auto y_of = [&](int iy) { return g.y0_m + iy * sy; };
+  // Cells of `kx` × `ky` samples over [tx, ex) × [ty, ey), two triangles each, split along the
+  // diagonal ODE uses; normals from the neighbouring samples.
+  const auto emit = [&](int tx, int ty, int ex, int ey, int kx, int ky) {
+    const auto vertex = [&](int ix, int iy) {
+      ix = std::min(ix, nx - 1);
+      iy = std::min(iy, ny - 1);
+      const Vector3d n = Vector3d(-(height(ix + kx, iy) - height(ix - kx, iy)) / (2 * kx * sx),
+                                  -(height(ix, iy + ky) - height(ix, iy - ky)) / (2 * ky * sy), 1.0)
+                             .normalized();
+      glNormal3d(n.x(), n.y(), n.z());
+      glVertex3d(x_of(ix), y_of(iy), height(ix, iy));
+    };
+    glBegin(GL_TRIANGLES);
+    for (int iy = ty; iy < ey; iy += ky) {
+      for (int ix = tx; ix < ex; ix += kx) {
+        vertex(ix, iy);
+        vertex(ix + kx, iy);
+        vertex(ix + kx, iy + ky);
+        vertex(ix, iy);
+        vertex(ix + kx, iy + ky);
+        vertex(ix, iy + ky);
+      }
+    }
+    glEnd();
+  };
+  const auto stride = [](double spacing, double want) {
+    return std::max(1, static_cast<int>(std::floor(want / spacing + 1e-9)));
+  };
+  const int near_kx = stride(sx, 0.25), near_ky = stride(sy, 0.25);
+  const int far_kx = stride(sx, 1.0), far_ky = stride(sy, 1.0);
+  // A tile spans a whole number of far cells (so both levels meet at its edges) of about 2 m.
+  const int tile_x = far_kx * std::max(1, static_cast<int>(std::lround(2.0 / (far_kx * sx))));
+  const int tile_y = far_ky * std::max(1, static_cast<int>(std::lround(2.0 / (far_ky * sy))));
+  for (int ty = 0; ty < ny - 1; ty += tile_y) {
+    for (int tx = 0; tx < nx - 1; tx += tile_x) {
+      const int ex = std::min(tx + tile_x, nx - 1), ey = std::min(ty + tile_y, ny - 1);
+      Tile tile;
+      tile.field = true;
+      tile.near_list = Compile([&] { emit(tx, ty, ex, ey, near_kx, near_ky); });
+      tile.far_list = (near_kx == far_kx && near_ky == far_ky)
+                          ? tile.near_list
+                          : Compile([&] { emit(tx, ty, ex, ey, far_kx, far_ky); });
+      double lo = height(tx, ty), hi = lo;
+      for (int iy = ty; iy <= ey; ++iy) {
+        for (int ix = tx; ix <= ex; ++ix) {
+          lo = std::min(lo, height(ix, iy));
+          hi = std::max(hi, height(ix, iy));
+        }
+      }
+      const Vector3d a(x_of(tx), y_of(ty), lo), b(x_of(ex), y_of(ey), hi);
+      tile.centre = 0.5 * (a + b);
+      tile.radius = 0.5 * (b - a).norm();
+      tiles.push_back(tile);
+    }
+  }
+}
+
+// Terrain boxes grouped into square tiles, each one display list.
+void AddBoxTiles(const std::vector<TerrainBox>& boxes, std::vector<Tile>& tiles) {
+  std::map<std::pair<long, long>, std::vector<const TerrainBox*>> groups;
+  for (const TerrainBox& b : boxes) {
+    groups[{std::lround(std::floor(b.x_m / kBoxTileM)), std::lround(std::floor(b.y_m / kBoxTileM))}]
+        .push_back(&b);
+  }
+  const Mesh cube = CubeMesh();
+  for (const auto& [key, group] : groups) {
+    Vector3d lo = Vector3d::Constant(1e9), hi = Vector3d::Constant(-1e9);
+    Tile tile;
+    tile.near_list = tile.far_list = Compile([&] {
+      Colour(kTerrainColour);
+      glBegin(GL_TRIANGLES);
+      for (const TerrainBox* b : group) {
+        const Affine3d t = Eigen::Translation3d(b->x_m, b->y_m, 0.5 * b->height_m) *
+                           Eigen::AngleAxisd(b->yaw_rad, Vector3d::UnitZ()) *
+                           Scaling(b->size_m, b->size_m, b->height_m);
+        for (const GLuint i : cube.index) {
+          const Vector3d p = t * cube.position[i];
+          // Turned and stretched along its own axes: a face's normal only turns.
+          const Vector3d n = t.rotation() * cube.normal[i];
+          glNormal3d(n.x(), n.y(), n.z());
+          glVertex3d(p.x(), p.y(), p.z());
+          lo = lo.cwiseMin(p);
+          hi = hi.cwiseMax(p);
+        }
+      }
+      glEnd();
+    });
+    tile.centre = 0.5 * (lo + hi);
+    tile.radius = 0.5 * (hi - lo).norm();
+    tiles.push_back(tile);
+  }
+}
+
+}  // namespace
+
+void PreferSingleThreadedRasteriser() { setenv("LP_NUM_THREADS", "0", 0); }
+
+struct OsMesaRenderer::Impl {
+  OSMesaContext context = nullptr;
+  std::vector<std::uint8_t> pixels;
+  FrameSize bound_size{0, 0};
+  bool gl_ready = false;
+
+  // Unit meshes: fine for the robot, coarse for its shadow (flattened, it shows only outlines).
+  const SolidMeshes fine{kBodySides, kLimbSides, kHemisphereStacks};
+  const SolidMeshes coarse{24, 6, 1};
+  const Mesh foot_ball = HemisphereMesh(16, 4);  // the roundest things in view
+  const Mesh cone = ConeMesh(kLimbSides);
+  // This frame's batches, one draw call each.
+  Batch robot, glowing_feet, arrows, shadow, ghost;
+
+  GLuint ground_texture = 0, field_texture = 0;
+
+  // Terrain meshes for the last few terrains drawn: a render thread may draw the sessions of
+  // several terrains in turn, and building a height field costs tens of ms.
+  struct TerrainMeshes {
+    TerrainSpec spec;
+    std::vector<Tile> tiles;
+    std::uint64_t last_used = 0;  // frame number
+  };
+  static constexpr std::size_t kTerrainCacheSize = 8;
+  std::vector<TerrainMeshes> terrains;
+  std::uint64_t frame_number = 0;
+
+  // This frame's eye and where its fog starts.
+  Vector3d eye = Vector3d::Zero();
+  double fog_start_m = 0.0;
+
+  // Destroying the context frees its display lists (they are shared with no other context).
+  ~Impl() {
+    if (context != nullptr) OSMesaDestroyContext(context);
+  }
+
+  // --- setup ----------------------------------------------------------------------------------
+
+  void Bind(FrameSize size) {
+    if (size == bound_size && OSMesaGetCurrentContext() == context) return;
+    pixels.resize(static_cast<std::size_t>(size.width) * size.height * 4);
+    if (!OSMesaMakeCurrent(context, pixels.data(), GL_UNSIGNED_BYTE, size.width, size.height)) {
+      throw std::runtime_error("OSMesaMakeCurrent failed for " + FormatFrameSize(size));
+    }
+    bound_size = size;
+    if (!gl_ready) InitGl();
+  }
+
+  void InitGl() {
+    ground_texture =
+        MakeCheckerTexture(CheckerTexels(kGroundLightColour, kGroundDarkColour, &kGridColour));
+    field_texture = MakeCheckerTexture(CheckerTexels(kFieldLightColour, kFieldDarkColour, nullptr));
+    const GLfloat s_plane[] = {1.0f, 0.0f, 0.0f, 0.0f};
+    const GLfloat t_plane[] = {0.0f, 1.0f, 0.0f, 0.0f};
+    glTexGeni(GL_S, GL_TEXTURE_GEN_MODE, GL_OBJECT_LINEAR);
+    glTexGeni(GL_T, GL_TEXTURE_GEN_MODE, GL_OBJECT_LINEAR);
+    glTexGenfv(GL_S, GL_OBJECT_PLANE, s_plane);
+    glTexGenfv(GL_T, GL_OBJECT_PLANE, t_plane);
+
+    // Every normal is unit (meshes transformed on the CPU): no GL_NORMALIZE.
+    glShadeModel(GL_SMOOTH);
+    glEnable(GL_DEPTH_TEST);
+    glEnable(GL_COLOR_MATERIAL);
+    glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
+    const GLfloat none[] = {0.0f, 0.0f, 0.0f, 1.0f};
+    glLightModelfv(GL_LIGHT_MODEL_AMBIENT, none);
+    const GLfloat key_ambient[] = {kKeyAmbient, kKeyAmbient, kKeyAmbient, 1.0f};
+    const GLfloat key_diffuse[] = {kKeyDiffuse, kKeyDiffuse, kKeyDiffuse, 1.0f};
+    const GLfloat fill_diffuse[] = {kFillDiffuse, kFillDiffuse, kFillDiffuse, 1.0f};
+    glLightfv(GL_LIGHT0, GL_AMBIENT, key_ambient);
+    glLightfv(GL_LIGHT0, GL_DIFFUSE, key_diffuse);
+    glLightfv(GL_LIGHT0, GL_SPECULAR, none);
+    glLightfv(GL_LIGHT1, GL_AMBIENT, none);
+    glLightfv(GL_LIGHT1, GL_DIFFUSE, fill_diffuse);
+    glLightfv(GL_LIGHT1, GL_SPECULAR, none);
+    glEnable(GL_LIGHT0);
+    glEnable(GL_LIGHT1);
+    glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, none);
+
+    const GLfloat fog[] = {kSkyHorizonColour.r / 255.0f, kSkyHorizonColour.g / 255.0f,
+                           kSkyHorizonColour.b / 255.0f, 1.0f};
+    glFogi(GL_FOG_MODE, GL_LINEAR);
+    glFogfv(GL_FOG_COLOR, fog);
+    glClearColor(fog[0], fog[1], fog[2], 1.0f);
+    glClearStencil(0);
+    gl_ready = true;
+  }
+
+  // --- the world ------------------------------------------------------------------------------
+
+  // Above the horizon, a gradient up to the top colour (below it the clear colour, the horizon
+  // colour, meets the fogged ground). Drawn only where it shows: every pixel costs.
+  static void DrawSky(const CameraView& view, FrameSize size) {
+    Vector3d ahead = view.target - view.eye;
+    ahead.z() = 0.0;
+    if (ahead.norm() < 1e-6) return;  // looking straight down: no sky in view
+    const auto p = ProjectToPixel(view, size, view.eye + 1e4 * ahead.normalized());
+    if (!p) return;
+    const double horizon = 1.0 - 2.0 * p->y() / size.height;  // normalised device y
+    if (horizon >= 1.0) return;
+    glMatrixMode(GL_PROJECTION);
+    glLoadIdentity();
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+    glDisable(GL_DEPTH_TEST);
+    glBegin(GL_QUADS);
+    Colour(kSkyHorizonColour);
+    glVertex2d(-1.0, std::max(horizon, -1.0));
+    glVertex2d(1.0, std::max(horizon, -1.0));
+    Colour(kSkyTopColour);
+    glVertex2d(1.0, 1.0);
+    glVertex2d(-1.0, 1.0);
+    glEnd();
+    glEnable(GL_DEPTH_TEST);
+  }
+
+  static void SetLights() {
+    // Positions are transformed by the modelview in force now, the view: world directions.
+    const GLfloat key[] = {static_cast<GLfloat>(kKeyLight.x()), static_cast<GLfloat>(kKeyLight.y()),
+                           static_cast<GLfloat>(kKeyLight.z()), 0.0f};
+    const GLfloat fill[] = {static_cast<GLfloat>(kFillLight.x()),
+                            static_cast<GLfloat>(kFillLight.y()),
+                            static_cast<GLfloat>(kFillLight.z()), 0.0f};
+    glLightfv(GL_LIGHT0, GL_POSITION, key);
+    glLightfv(GL_LIGHT1, GL_POSITION, fill);
+  }
+
+  // The ground: one mipmapped texture of 0.5 m checker squares and metre lines on a few large
+  // quads around the robot (llvmpipe pays per triangle far more than per textured pixel; the
+  // mipmaps blend the squares far away instead of shimmering), fogged toward the horizon.
+  // Unlit: facing straight up, the ground's lighting is exactly 1.
+  void DrawGround(const Scene& scene, const Vector3d& centre) const {
+    const double z = scene.terrain ? scene.terrain->plane_z_m : 0.0;
+    const double cx = std::floor(centre.x()), cy = std::floor(centre.y());
+    glDisable(GL_LIGHTING);
+    // Pushed back a little so that shadows and the trail drawn on it always win.
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(1.0f, 1.0f);
+    // Texture coordinates come from object x, y: the quads are drawn in world coordinates.
+    BeginWorldTexture(ground_texture, GL_REPLACE);
+    glEnable(GL_FOG);
+    glBegin(GL_QUADS);
+    constexpr int kQuads = 4;  // per side: keeps clipping and interpolation well conditioned
+    const double step = 2.0 * kGroundHalfExtentM / kQuads;
+    for (int i = 0; i < kQuads; ++i) {
+      for (int j = 0; j < kQuads; ++j) {
+        const double x = cx - kGroundHalfExtentM + i * step, y = cy - kGroundHalfExtentM + j * step;
+        glVertex3d(x, y, z);
+        glVertex3d(x + step, y, z);
+        glVertex3d(x + step, y + step, z);
+        glVertex3d(x, y + step, z);
+      }
+    }
+    glEnd();
+    glDisable(GL_FOG);
+    EndWorldTexture();
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    glEnable(GL_LIGHTING);
+  }
+
+  // The tiles of a terrain (height field and boxes), built on first use and kept while the
+  // terrain is among the last few drawn.
+  const std::vector<Tile>& TerrainTiles(const TerrainGeometry& terrain) {
+    for (TerrainMeshes& t : terrains) {
+      if (t.spec == terrain.spec) {
+        t.last_used = frame_number;
+        return t.tiles;
+      }
+    }
+    if (terrains.size() == kTerrainCacheSize) {
+      const auto oldest = std::min_element(
+          terrains.begin(), terrains.end(),
+          [](const TerrainMeshes& a, const TerrainMeshes& b) { return a.last_used < b.last_used; });
+      for (const Tile& t : oldest->tiles) {
+        glDeleteLists(t.near_list, 1);
+        if (t.far_list != t.near_list) glDeleteLists(t.far_list, 1);
+      }
+      terrains.erase(oldest);
+    }
+    TerrainMeshes meshes{terrain.spec, {}, frame_number};
+    AddFieldTiles(terrain.grid, meshes.tiles);
+    AddBoxTiles(terrain.boxes, meshes.tiles);
+    terrains.push_back(std::move(meshes));
+    return terrains.back().tiles;
+  }
+
+  // Whether any of a sphere lies beyond the fog's start.
+  bool NeedsFog(const Vector3d& centre, double radius) const {
+    return (centre - eye).norm() + radius > fog_start_m;
+  }
+
+  // The terrain's tiles near enough and inside the view (bounding spheres against the
+  // frustum's side planes), those wholly nearer than the fog's start without fog.
+  void DrawTerrain(const Scene& scene, const Vector3d& centre,
+                   const Eigen::Matrix4d& view_projection) {
+    if (!scene.terrain) return;
+    const std::vector<Tile>& tiles = TerrainTiles(*scene.terrain);
+    if (tiles.empty()) return;
+    // The side planes from the rows of the matrix (Gribb–Hartmann).
+    std::array<Eigen::Vector4d, 4> planes;
+    for (int k = 0; k < 2; ++k) {
+      planes[2 * k] = view_projection.row(3).transpose() + view_projection.row(k).transpose();
+      planes[2 * k + 1] = view_projection.row(3).transpose() - view_projection.row(k).transpose();
+    }
+    for (auto& p : planes) p /= p.head<3>().norm();
+    const Vector3d flat_centre(centre.x(), centre.y(), 0.0);
+    glEnable(GL_POLYGON_OFFSET_FILL);  // as the ground: the shadow and trail lie on it
+    glPolygonOffset(1.0f, 1.0f);
+    glEnable(GL_CULL_FACE);
+    // The field's squares from a texture, modulated by the lighting (white material).
+    const bool field = tiles.front().field;
+    if (field) {
+      BeginWorldTexture(field_texture, GL_MODULATE);
+      glColor3f(1.0f, 1.0f, 1.0f);
+    }
+    const double radius = field ? kTerrainDrawRadiusM : kBoxDrawRadiusM;
+    for (const bool fogged : {false, true}) {
+      if (fogged) glEnable(GL_FOG);
+      for (const Tile& t : tiles) {
+        const Vector3d flat(t.centre.x(), t.centre.y(), 0.0);
+        const double distance = (flat - flat_centre).norm() - t.radius;
+        if (distance > radius || fogged != NeedsFog(t.centre, t.radius)) continue;
+        bool visible = true;
+        for (const auto& p : planes) {
+          visible = visible && p.head<3>().dot(t.centre) + p.w() > -t.radius;
+        }
+        if (visible) glCallList(distance < kFieldNearM ? t.near_list : t.far_list);
+      }
+      glDisable(GL_FOG);
+    }
+    if (field) EndWorldTexture();
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_POLYGON_OFFSET_FILL);
+  }
+
+  static void DrawTrail(const Scene& scene) {
+    if (scene.trail.empty()) return;
+    glDisable(GL_LIGHTING);
+    glLineWidth(kTrailWidthPx);
+    Colour(kTrailColour);
+    glBegin(GL_LINE_STRIP);
+    const auto point = [&](const Vector3d& p) {
+      glVertex3d(p.x(), p.y(), GroundHeight(scene, p.x(), p.y()) + kTrailLiftM);
+    };
+    for (const Vector3d& p : scene.trail) point(p);
+    point(scene.robot.body.pose.position);  // up to where the robot is now
+    glEnd();
+    glLineWidth(1.0f);
+    glEnable(GL_LIGHTING);
+  }
+
+  // --- the robot ------------------------------------------------------------------------------
+
+  // This frame's batches: the robot, its lit feet, its force arrows, its shadow and its ghost.
+  void BuildBatches(const Scene& scene) {
+    for (Batch* b : {&robot, &glowing_feet, &arrows, &shadow, &ghost}) b->Clear();
+    AddSolid(robot, fine, scene.robot.body, kBodyColour);
+    AddSolid(shadow, coarse, scene.robot.body, kBodyColour);
+    for (int j = 0; j < kJointCount; ++j) {
+      AddSolid(robot, fine, scene.robot.segments[j], ColourOf(scene.controller[j]));
+      AddSolid(shadow, coarse, scene.robot.segments[j], kBodyColour);
+    }
+    for (int leg = 0; leg < kLegCount; ++leg) {
+      // A ball on the centre of the tibia's rounded end.
+      const Solid& tibia = scene.robot.segments[JointIndex(leg, JointKind::kKnee)];
+      const double along = 0.5 * tibia.shape.length_m - tibia.shape.radius_m;
+      const Vector3d c = tibia.pose.position + tibia.pose.orientation * Vector3d(0, 0, along);
+      const double r = kFootRadiusScale * tibia.shape.radius_m;
+      // A foot on the ground glows: part of its colour is emitted (see DrawRobot).
+      const bool on = scene.feet[leg].contact;
+      Batch& batch = on ? glowing_feet : robot;
+      const Rgb colour = on ? Scaled(kFootContactColour, 1.0f - kFootGlow) : kFootColour;
+      const Affine3d at = Eigen::Translation3d(c) * Scaling(r, r, r);
+      batch.Add(foot_ball, at, colour);
+      batch.Add(foot_ball, at * Eigen::AngleAxisd(kPi, Vector3d::UnitX()), colour);
+    }
+    for (const SceneFoot& foot : scene.feet) {
+      const double f = foot.force_n.norm();
+      if (!(f >= kForceMinNewton)) continue;  // also skips NaN
+      const double length = std::min(kForceMaxLengthM, kForceMetresPerNewton * f);
+      const double head = std::min(0.05, 0.4 * length);
+      const Affine3d base = Eigen::Translation3d(foot.position_m) *
+                            Quaterniond::FromTwoVectors(Vector3d::UnitZ(), foot.force_n);
+      arrows.Add(coarse.cylinder,
+                 base * Eigen::Translation3d(0, 0, 0.5 * (length - head)) *
+                     Scaling(kArrowShaftRadiusM, kArrowShaftRadiusM, length - head),
+                 kForceColour);
+      arrows.Add(cone,
+                 base * Eigen::Translation3d(0, 0, length - head) *
+                     Scaling(kArrowHeadRadiusM, kArrowHeadRadiusM, head),
+                 kForceColour);
+    }
+    if (scene.ghost) {
+      const auto alpha = static_cast<std::uint8_t>(std::lround(255 * kGhostAlpha));
+      for (const Solid& s : scene.ghost->segments) {
+        AddSolid(ghost, fine, s, kGhostColour, alpha, kGhostRadiusScale);
+      }
+    }
+  }
+
+  void DrawRobot() const {
+    robot.Draw(true);
+    if (!glowing_feet.empty()) {
+      // Emitted 0.4 of the colour plus 0.6 lit: the top shows exactly the palette colour, the
+      // shaded side stays bright.
+      const GLfloat glow[] = {kFootGlow * kFootContactColour.r / 255.0f,
+                              kFootGlow * kFootContactColour.g / 255.0f,
+                              kFootGlow * kFootContactColour.b / 255.0f, 1.0f};
+      const GLfloat none[] = {0.0f, 0.0f, 0.0f, 1.0f};
+      glMaterialfv(GL_FRONT_AND_BACK, GL_EMISSION, glow);
+      glowing_feet.Draw(true);
+      glMaterialfv(GL_FRONT_AND_BACK, GL_EMISSION, none);
+    }
+    arrows.Draw(true);
+  }
+
+  // The robot flattened onto the ground under it along the key light, each pixel darkened once
+  // (the stencil keeps overlapping parts from darkening twice).
+  void DrawShadow(const Scene& scene) const {
+    const Vector3d& body = scene.robot.body.pose.position;
+    const double h = GroundHeight(scene, body.x(), body.y());
+    // The local ground plane: the tangent of the terrain under the body (flat: z = 0).
+    constexpr double e = 0.3;
+    const Vector3d n = Vector3d(-(GroundHeight(scene, body.x() + e, body.y()) -
+                                  GroundHeight(scene, body.x() - e, body.y())) /
+                                    (2 * e),
+                                -(GroundHeight(scene, body.x(), body.y() + e) -
+                                  GroundHeight(scene, body.x(), body.y() - e)) /
+                                    (2 * e),
+                                1.0)
+                           .normalized();
+    // Lifted a little above the ground: a flattened solid is no exact plane in depth.
+    const double d = -n.dot(Vector3d(body.x(), body.y(), h)) - kShadowLiftM;
+    glDisable(GL_LIGHTING);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_EQUAL, 0, 0xff);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
+    glDepthMask(GL_FALSE);
+    glPushMatrix();
+    const Eigen::Matrix4d m = ShadowMatrix(n, d, kKeyLight);
+    glMultMatrixd(m.data());
+    glColor4f(0.0f, 0.0f, 0.0f, kShadowAlpha);
+    shadow.Draw(false);
+    glPopMatrix();
+    glDepthMask(GL_TRUE);
+    glDisable(GL_STENCIL_TEST);
+    glDisable(GL_BLEND);
+    glEnable(GL_LIGHTING);
+  }
+
+  // The parts of the arrows hidden inside a leg or behind the body, faintly; then the ghost.
+  void DrawTranslucent() const {
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);
+    glEnable(GL_CULL_FACE);
+    if (!arrows.empty()) {
+      glDepthFunc(GL_GREATER);
+      glDisable(GL_LIGHTING);
+      Colour(kForceColour, 0.45f);
+      arrows.Draw(false);
+      glEnable(GL_LIGHTING);
+      glDepthFunc(GL_LESS);
+    }
+    ghost.Draw(true);  // its alpha is in its colours
+    glDisable(GL_CULL_FACE);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+  }
+
+  ImageView Render(const Scene& scene, const Camera& camera, FrameSize size) {
+    ValidateFrameSize(size);
+    camera.Validate();
+    Bind(size);
+    ++frame_number;
+    BuildBatches(scene);
+    const CameraView view = ViewOf(camera, scene.robot.body.pose);
+
+    glViewport(0, 0, size.width, size.height);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+    DrawSky(view, size);
+
+    glMatrixMode(GL_PROJECTION);
+    const Eigen::Matrix4d projection = ProjectionMatrix(view, size);
+    glLoadMatrixd(projection.data());
+    glMatrixMode(GL_MODELVIEW);
+    const Eigen::Matrix4d view_matrix = ViewMatrix(view);
+    glLoadMatrixd(view_matrix.data());
+    SetLights();
+    glEnable(GL_LIGHTING);
+    // The fog starts beyond the robot, however far the eye is from it.
+    eye = view.eye;
+    fog_start_m = (view.eye - view.target).norm() + kFogBeyondRobotM;
+    glFogf(GL_FOG_START, static_cast<float>(fog_start_m));
+    glFogf(GL_FOG_END, static_cast<float>(fog_start_m + kFogDepthM));
+
+    // Opaque parts nearest first (the robot, the terrain, then the ground under both), so that
+    // hidden pixels fail the depth test before they are shaded; then what lies on the ground
+    // (trail, shadow), and what is translucent.
+    glEnable(GL_CULL_FACE);
+    DrawRobot();
+    glDisable(GL_CULL_FACE);
+    DrawTerrain(scene, view.target, projection * view_matrix);
+    DrawGround(scene, view.target);
+    DrawTrail(scene);
+    DrawShadow(scene);
+    DrawTranslucent();
+    glDisable(GL_LIGHTING);
+
+    glFinish();  // OSMesa's buffer is complete only once the pipeline has drained
+    if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
+      char text[64];
+      std::snprintf(text, sizeof text, "OpenGL error 0x%04x while rendering", error);
+      throw std::runtime_error(text);
+    }
+    return {pixels.data(), size.width, size.height, true};
+  }
+};
+
+OsMesaRenderer::OsMesaRenderer() : impl_(std::make_unique<Impl>()) {
+  // RGBA, 24-bit depth, 8-bit stencil (the shadow pass), no accumulation buffer.
+  impl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+  if (impl_->context == nullptr) throw std::runtime_error("OSMesaCreateContextExt failed");
+}
+
+OsMesaRenderer::~OsMesaRenderer() = default;
+
+ImageView OsMesaRenderer::Render(const Scene& scene, const Camera& camera, FrameSize size) {
+  return impl_->Render(scene, camera, size);
+}
+
+}  // namespace hexapod::render
