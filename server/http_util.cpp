@@ -19,8 +19,11 @@ ApiError Invalid(const std::string& message, const std::string& path) {
                   json::array({{{"path", path}, {"message", message}}}));
 }
 
-ApiError SchemaFailure(const std::string& message, const json& problems) {
-  return ApiError(http::status::bad_request, "validation_failed", message, problems);
+ApiError SchemaFailure(const api::SchemaError& error) {
+  json details = json::array();
+  for (const auto& p : error.problems())
+    details.push_back({{"path", p.path}, {"message", p.message}});
+  return ApiError(http::status::bad_request, "validation_failed", error.what(), details);
 }
 
 Response MakeResponse(const Request& req, http::status status, std::string body,
@@ -120,10 +123,7 @@ json ParseBodyAs(const Request& req, std::string_view schema, const std::optiona
   try {
     api::Validate(schema, body);
   } catch (const api::SchemaError& e) {
-    json details = json::array();
-    for (const auto& p : e.problems())
-      details.push_back({{"path", p.path}, {"message", p.message}});
-    throw SchemaFailure(e.what(), details);
+    throw SchemaFailure(e);
   }
   return body;
 }

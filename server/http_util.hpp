@@ -9,6 +9,8 @@
 #include <string>
 #include <string_view>
 
+#include "api/schema.hpp"
+
 namespace hexapod::server {
 
 namespace beast = boost::beast;
@@ -65,7 +67,7 @@ nlohmann::json ParseBody(const Request& req,
 /// validation_failed with the schema problems as details.
 nlohmann::json ParseBodyAs(const Request& req, std::string_view schema,
                            const std::optional<nlohmann::json>& empty_as = std::nullopt);
-/// 400 validation_failed for a schema problem list.
-ApiError SchemaFailure(const std::string& message, const nlohmann::json& problems);
+/// 400 validation_failed with the schema's problems as details [{path, message}].
+ApiError SchemaFailure(const api::SchemaError& error);
 
 }  // namespace hexapod::server

@@ -116,10 +116,7 @@ JobRow JobManager::Submit(const Identity& who, const json& spec) {
       return Resolve(who, ref, what);
     });
   } catch (const api::SchemaError& e) {
-    json details = json::array();
-    for (const auto& p : e.problems())
-      details.push_back({{"path", p.path}, {"message", p.message}});
-    throw SchemaFailure(e.what(), details);
+    throw SchemaFailure(e);
   } catch (const std::invalid_argument& e) {
     throw Invalid(e.what());
   }

@@ -194,10 +194,7 @@ class SessionStream : public WsChannel {
       try {
         api::Validate("ws_client_message", msg);
       } catch (const api::SchemaError& e) {
-        json details = json::array();
-        for (const auto& p : e.problems())
-          details.push_back({{"path", p.path}, {"message", p.message}});
-        throw SchemaFailure(e.what(), details);
+        throw SchemaFailure(e);
       }
       auto runner = runner_.lock();
       if (!runner) throw NotFound("session");
