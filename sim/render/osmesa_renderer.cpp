@@ -1,10 +1,12 @@
 // Fixed-function OpenGL on OSMesa: the only file of the project that includes GL.
 //
-// What a frame costs on llvmpipe is mostly per draw call and per pixel, so: the robot, its
-// shadow, the arrows and the ghost are each one batched draw of CPU-transformed meshes; the
-// ground, terrain boxes and height fields are display lists in tiles, culled to the view; fog
-// and textures only where they show; opaque parts nearest first so that hidden pixels fail the
-// depth test early.
+// What a frame costs on llvmpipe (measured while choosing): every triangle (set-up, binning)
+// and every textured or fogged pixel, far more than plain shading. So: the robot, its shadow,
+// the arrows and the ghost are one batched draw each of coarse meshes transformed on the CPU;
+// the ground is a small patch of checker squares fading into a horizon-coloured haze through
+// vertex colours (no texture, no fog); terrain is display lists in tiles, culled to the view,
+// coarser far away, fogged only beyond the fog's start; opaque parts are drawn nearest first so
+// that hidden pixels fail the depth test early.
 
 #include "sim/render/osmesa_renderer.hpp"
 
@@ -35,14 +37,15 @@ constexpr int kBodySides = 48;
 constexpr int kLimbSides = 8;  // a leg is ~8 px wide at 640x480: enough
 constexpr int kHemisphereStacks = 2;
 constexpr double kCheckerM = 0.5;
-constexpr double kGroundHalfExtentM = 80.0;  // around the robot, past the fog's end
-// Distance fog hides where the ground ends; it starts this far beyond the robot.
-constexpr double kFogBeyondRobotM = 6.0;
+constexpr int kCheckerHalfCells = 12;  // squares drawn up to 6 m from the robot
+// Distance fog fades far terrain into the haze the ground fades into. It starts beyond the near
+// checker squares (the robot and everything near it are drawn without: fog costs per pixel).
+constexpr double kFogMarginM = 2.0;  // between the near squares' far corner and the fog
 constexpr double kFogDepthM = 30.0;  // from no fog to all fog
 constexpr double kTerrainDrawRadiusM = 30.0;
-constexpr double kBoxDrawRadiusM = 20.0;
-constexpr double kFieldNearM = 5.0;  // height-field tiles this close get the finer mesh
-constexpr double kBoxTileM = 4.0;    // terrain boxes are drawn in tiles of this side
+constexpr double kFieldNearM = 5.0;       // height-field tiles this close get the finer mesh
+constexpr double kBoxDrawRadiusM = 12.0;  // terrain boxes (0.2 m) are specks beyond
+constexpr double kBoxTileM = 4.0;         // terrain boxes are drawn in tiles of this side
 constexpr double kTrailLiftM = 0.012;
 constexpr float kTrailWidthPx = 3.0f;
 constexpr double kForceMetresPerNewton = 0.006;  // standing: 15.7 N → 9 cm
@@ -279,57 +282,98 @@ void AddSolid(Batch& batch, const SolidMeshes& meshes, const Solid& solid, Rgb c
   }
 }
 
-// RGB texels of one metre of ground: 0.5 m checker squares and, when `line` is set, a 2-texel
-// line along each whole metre.
-constexpr int kCheckerTexels = 128;
-std::vector<std::uint8_t> CheckerTexels(Rgb light, Rgb dark, const Rgb* line) {
-  std::vector<std::uint8_t> t(kCheckerTexels * kCheckerTexels * 3);
-  const int half = kCheckerTexels / 2;
-  for (int y = 0; y < kCheckerTexels; ++y) {
-    for (int x = 0; x < kCheckerTexels; ++x) {
-      // Square (i, j) (x in [0.5 i, 0.5 i + 0.5)) is dark when i + j is odd.
-      Rgb c = ((x < half) != (y < half)) ? dark : light;
-      const bool edge = x == 0 || y == 0 || x == kCheckerTexels - 1 || y == kCheckerTexels - 1;
-      if (line != nullptr && edge) c = *line;
-      std::uint8_t* p = &t[(y * kCheckerTexels + x) * 3];
-      p[0] = c.r;
-      p[1] = c.g;
-      p[2] = c.b;
+// The ground's colours fade with the distance from the robot (the patch's centre): the checker
+// squares into their mean colour from kFadeStartM to the patch's edge, then that into the
+// horizon colour (where it meets the sky) by kHorizonM. Colours per vertex, no fog and no
+// texture: on llvmpipe both cost per pixel, and the ground is most of the picture.
+constexpr double kFadeStartM = 3.5;
+constexpr double kHorizonM = 40.0;
+
+Vector3d Mix(Rgb a, Rgb b, double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return Vector3d(a.r + t * (b.r - a.r), a.g + t * (b.g - a.g), a.b + t * (b.b - a.b)) / 255.0;
+}
+
+Rgb GroundMeanColour() {
+  return {static_cast<std::uint8_t>((kGroundLightColour.r + kGroundDarkColour.r) / 2),
+          static_cast<std::uint8_t>((kGroundLightColour.g + kGroundDarkColour.g) / 2),
+          static_cast<std::uint8_t>((kGroundLightColour.b + kGroundDarkColour.b) / 2)};
+}
+
+// A vertex of the near patch in `base` faded toward the mean colour by its distance from the
+// centre (square rings: the fade ends exactly at the patch's edge).
+void FadedVertex(Rgb base, double x, double y) {
+  const double edge = kCheckerHalfCells * kCheckerM;
+  const double r = std::max(std::abs(x), std::abs(y));
+  const Vector3d c = Mix(base, GroundMeanColour(), (r - kFadeStartM) / (edge - kFadeStartM));
+  glColor3d(c.x(), c.y(), c.z());
+  glVertex3d(x, y, 0.0);
+}
+
+// Checker squares around the origin on z = 0 (square (i, j) dark when i + j is odd).
+void EmitChecker() {
+  glBegin(GL_QUADS);
+  for (int i = -kCheckerHalfCells; i < kCheckerHalfCells; ++i) {
+    for (int j = -kCheckerHalfCells; j < kCheckerHalfCells; ++j) {
+      const Rgb c = ((i + j) & 1) != 0 ? kGroundDarkColour : kGroundLightColour;
+      const double x = i * kCheckerM, y = j * kCheckerM;
+      FadedVertex(c, x, y);
+      FadedVertex(c, x + kCheckerM, y);
+      FadedVertex(c, x + kCheckerM, y + kCheckerM);
+      FadedVertex(c, x, y + kCheckerM);
     }
   }
-  return t;
+  glEnd();
 }
 
-// A repeating, mipmapped texture of those texels.
-GLuint MakeCheckerTexture(const std::vector<std::uint8_t>& texels) {
-  GLuint t = 0;
-  glGenTextures(1, &t);
-  glBindTexture(GL_TEXTURE_2D, t);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  // Mipmaps blend the squares far away instead of shimmering.
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_GENERATE_MIPMAP, GL_TRUE);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, kCheckerTexels, kCheckerTexels, 0, GL_RGB,
-               GL_UNSIGNED_BYTE, texels.data());
-  return t;
+// Lines every metre over the checker squares, fading with them: each line in three pieces
+// (fading in, full, fading out), few segments (llvmpipe pays per primitive).
+void EmitGridLines() {
+  const int metres = static_cast<int>(kCheckerHalfCells * kCheckerM);
+  const double stops[] = {-static_cast<double>(metres), -kFadeStartM, kFadeStartM,
+                          static_cast<double>(metres)};
+  glBegin(GL_LINES);
+  for (int k = -metres; k <= metres; ++k) {
+    for (int piece = 0; piece < 3; ++piece) {
+      const double a = stops[piece], b = stops[piece + 1];
+      FadedVertex(kGridColour, k, a);
+      FadedVertex(kGridColour, k, b);
+      FadedVertex(kGridColour, a, k);
+      FadedVertex(kGridColour, b, k);
+    }
+  }
+  glEnd();
 }
 
-// Texture coordinates s, t = world x, y (one repeat per metre) for what follows.
-void BeginWorldTexture(GLuint texture, GLint env_mode) {
-  glEnable(GL_TEXTURE_2D);
-  glBindTexture(GL_TEXTURE_2D, texture);
-  glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, env_mode);
-  glEnable(GL_TEXTURE_GEN_S);
-  glEnable(GL_TEXTURE_GEN_T);
-}
-
-void EndWorldTexture() {
-  glDisable(GL_TEXTURE_GEN_S);
-  glDisable(GL_TEXTURE_GEN_T);
-  glDisable(GL_TEXTURE_2D);
+// Beyond the patch: square rings from its edge to far past the horizon distance, the mean
+// colour fading into the horizon's.
+void EmitFarGround() {
+  const double rings[] = {kCheckerHalfCells * kCheckerM, 12.0, 18.0, 26.0, kHorizonM, 120.0};
+  const auto colour = [](double r) {
+    const double edge = kCheckerHalfCells * kCheckerM;
+    // Smooth: fast at first, as fog would.
+    const double t = std::sqrt(std::clamp((r - edge) / (kHorizonM - edge), 0.0, 1.0));
+    const Vector3d c = Mix(GroundMeanColour(), kSkyHorizonColour, t);
+    glColor3d(c.x(), c.y(), c.z());
+  };
+  glBegin(GL_QUADS);
+  for (std::size_t k = 0; k + 1 < std::size(rings); ++k) {
+    const double a = rings[k], b = rings[k + 1];
+    // Four trapezoids per ring, counter-clockwise seen from above.
+    const double corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    for (int side = 0; side < 4; ++side) {
+      const double* p = corners[side];
+      const double* q = corners[(side + 1) % 4];
+      colour(a);
+      glVertex3d(a * p[0], a * p[1], 0.0);
+      colour(b);
+      glVertex3d(b * p[0], b * p[1], 0.0);
+      glVertex3d(b * q[0], b * q[1], 0.0);
+      colour(a);
+      glVertex3d(a * q[0], a * q[1], 0.0);
+    }
+  }
+  glEnd();
 }
 
 // The projection of everything onto the plane n·p + d = 0 along the (directional) light l:
@@ -361,21 +405,22 @@ GLuint Compile(const auto& emit) {
 /// A piece of terrain in a display list (two levels of detail for height fields) and the
 /// sphere that bounds it, for culling.
 struct Tile {
-  GLuint near_list = 0, far_list = 0;  // the same list when both levels coincide
+  GLuint near_list = 0, far_list = 0;  // the same list when there is one level
   Vector3d centre = Vector3d::Zero();
   double radius = 0.0;
-  bool field = false;  // a height-field tile (textured) rather than boxes
+  double draw_radius = kTerrainDrawRadiusM;  // drawn when this close to the robot
 };
 
-// Height-field tiles of about 2 m at two levels of detail: samples about every 0.25 m near the
-// robot, every 1 m farther (llvmpipe pays per triangle; the checker squares come from a
-// texture, not from the mesh).
+// Height-field tiles of about 2 m at two levels of detail (llvmpipe pays per triangle): near the
+// robot, samples about every 0.25 m, each triangle in the colour of the 0.5 m checker square
+// its centre lies in; farther, samples about every 1 m in the squares' mean colour, as the
+// ground's squares fade into theirs.
 void AddFieldTiles(const HeightGrid& g, std::vector<Tile>& tiles) {
   if (g.nx < 2 || g.ny < 2) return;
-  // Sample positions: the grid's own, subdivided where it is coarser than 1 m (a slope is one
-  // 8 m cell wide).
-  const int fx = std::max(1, static_cast<int>(std::ceil(g.dx_m)));
-  const int fy = std::max(1, static_cast<int>(std::ceil(g.dy_m)));
+  // Sample positions: the grid's own, subdivided where it is coarser than a square (a slope is
+  // one 8 m cell wide).
+  const int fx = std::max(1, static_cast<int>(std::ceil(g.dx_m / kCheckerM)));
+  const int fy = std::max(1, static_cast<int>(std::ceil(g.dy_m / kCheckerM)));
   const int nx = (g.nx - 1) * fx + 1, ny = (g.ny - 1) * fy + 1;
   const double sx = g.dx_m / fx, sy = g.dy_m / fy;
   std::vector<double> z(static_cast<std::size_t>(nx) * ny);
@@ -387,6 +432,15 @@ void AddFieldTiles(const HeightGrid& g, std::vector<Tile>& tiles) {
   };
   const auto x_of = [&](int ix) { return g.x0_m + ix * sx; };
   const auto y_of = [&](int iy) { return g.y0_m + iy * sy; };
+  bool checkered = true;  // while emitting the near level
+  const Rgb mean{static_cast<std::uint8_t>((kFieldLightColour.r + kFieldDarkColour.r) / 2),
+                 static_cast<std::uint8_t>((kFieldLightColour.g + kFieldDarkColour.g) / 2),
+                 static_cast<std::uint8_t>((kFieldLightColour.b + kFieldDarkColour.b) / 2)};
+  const auto square_colour = [&](double x, double y) {
+    const auto i = static_cast<long>(std::floor(x / kCheckerM));
+    const auto j = static_cast<long>(std::floor(y / kCheckerM));
+    Colour(!checkered ? mean : ((i + j) & 1) != 0 ? kFieldDarkColour : kFieldLightColour);
+  };
   // Cells of `kx` × `ky` samples over [tx, ex) × [ty, ey), two triangles each, split along the
   // diagonal ODE uses; normals from the neighbouring samples.
   const auto emit = [&](int tx, int ty, int ex, int ey, int kx, int ky) {
@@ -402,9 +456,14 @@ void AddFieldTiles(const HeightGrid& g, std::vector<Tile>& tiles) {
     glBegin(GL_TRIANGLES);
     for (int iy = ty; iy < ey; iy += ky) {
       for (int ix = tx; ix < ex; ix += kx) {
+        const double x = x_of(ix), y = y_of(iy);
+        const double w = x_of(std::min(ix + kx, nx - 1)) - x;
+        const double h = y_of(std::min(iy + ky, ny - 1)) - y;
+        square_colour(x + 0.67 * w, y + 0.33 * h);
         vertex(ix, iy);
         vertex(ix + kx, iy);
         vertex(ix + kx, iy + ky);
+        square_colour(x + 0.33 * w, y + 0.67 * h);
         vertex(ix, iy);
         vertex(ix + kx, iy + ky);
         vertex(ix, iy + ky);
@@ -424,11 +483,10 @@ void AddFieldTiles(const HeightGrid& g, std::vector<Tile>& tiles) {
     for (int tx = 0; tx < nx - 1; tx += tile_x) {
       const int ex = std::min(tx + tile_x, nx - 1), ey = std::min(ty + tile_y, ny - 1);
       Tile tile;
-      tile.field = true;
+      checkered = true;
       tile.near_list = Compile([&] { emit(tx, ty, ex, ey, near_kx, near_ky); });
-      tile.far_list = (near_kx == far_kx && near_ky == far_ky)
-                          ? tile.near_list
-                          : Compile([&] { emit(tx, ty, ex, ey, far_kx, far_ky); });
+      checkered = false;
+      tile.far_list = Compile([&] { emit(tx, ty, ex, ey, far_kx, far_ky); });
       double lo = height(tx, ty), hi = lo;
       for (int iy = ty; iy <= ey; ++iy) {
         for (int ix = tx; ix <= ex; ++ix) {
@@ -455,6 +513,7 @@ void AddBoxTiles(const std::vector<TerrainBox>& boxes, std::vector<Tile>& tiles)
   for (const auto& [key, group] : groups) {
     Vector3d lo = Vector3d::Constant(1e9), hi = Vector3d::Constant(-1e9);
     Tile tile;
+    tile.draw_radius = kBoxDrawRadiusM;
     tile.near_list = tile.far_list = Compile([&] {
       Colour(kTerrainColour);
       glBegin(GL_TRIANGLES);
@@ -462,7 +521,9 @@ void AddBoxTiles(const std::vector<TerrainBox>& boxes, std::vector<Tile>& tiles)
         const Affine3d t = Eigen::Translation3d(b->x_m, b->y_m, 0.5 * b->height_m) *
                            Eigen::AngleAxisd(b->yaw_rad, Vector3d::UnitZ()) *
                            Scaling(b->size_m, b->size_m, b->height_m);
-        for (const GLuint i : cube.index) {
+        // Not the bottom face (the last two triangles): it never shows.
+        for (std::size_t k = 0; k + 6 < cube.index.size(); ++k) {
+          const GLuint i = cube.index[k];
           const Vector3d p = t * cube.position[i];
           // Turned and stretched along its own axes: a face's normal only turns.
           const Vector3d n = t.rotation() * cube.normal[i];
@@ -493,12 +554,12 @@ struct OsMesaRenderer::Impl {
   // Unit meshes: fine for the robot, coarse for its shadow (flattened, it shows only outlines).
   const SolidMeshes fine{kBodySides, kLimbSides, kHemisphereStacks};
   const SolidMeshes coarse{24, 6, 1};
-  const Mesh foot_ball = HemisphereMesh(16, 4);  // the roundest things in view
+  const Mesh foot_ball = HemisphereMesh(12, 3);  // the roundest things in view
   const Mesh cone = ConeMesh(kLimbSides);
   // This frame's batches, one draw call each.
   Batch robot, glowing_feet, arrows, shadow, ghost;
 
-  GLuint ground_texture = 0, field_texture = 0;
+  GLuint checker = 0, grid_lines = 0, far_ground = 0;
 
   // Terrain meshes for the last few terrains drawn: a render thread may draw the sessions of
   // several terrains in turn, and building a height field costs tens of ms.
@@ -533,15 +594,9 @@ struct OsMesaRenderer::Impl {
   }
 
   void InitGl() {
-    ground_texture =
-        MakeCheckerTexture(CheckerTexels(kGroundLightColour, kGroundDarkColour, &kGridColour));
-    field_texture = MakeCheckerTexture(CheckerTexels(kFieldLightColour, kFieldDarkColour, nullptr));
-    const GLfloat s_plane[] = {1.0f, 0.0f, 0.0f, 0.0f};
-    const GLfloat t_plane[] = {0.0f, 1.0f, 0.0f, 0.0f};
-    glTexGeni(GL_S, GL_TEXTURE_GEN_MODE, GL_OBJECT_LINEAR);
-    glTexGeni(GL_T, GL_TEXTURE_GEN_MODE, GL_OBJECT_LINEAR);
-    glTexGenfv(GL_S, GL_OBJECT_PLANE, s_plane);
-    glTexGenfv(GL_T, GL_OBJECT_PLANE, t_plane);
+    checker = Compile([] { EmitChecker(); });
+    grid_lines = Compile([] { EmitGridLines(); });
+    far_ground = Compile([] { EmitFarGround(); });
 
     // Every normal is unit (meshes transformed on the CPU): no GL_NORMALIZE.
     glShadeModel(GL_SMOOTH);
@@ -611,36 +666,22 @@ struct OsMesaRenderer::Impl {
     glLightfv(GL_LIGHT1, GL_POSITION, fill);
   }
 
-  // The ground: one mipmapped texture of 0.5 m checker squares and metre lines on a few large
-  // quads around the robot (llvmpipe pays per triangle far more than per textured pixel; the
-  // mipmaps blend the squares far away instead of shimmering), fogged toward the horizon.
-  // Unlit: facing straight up, the ground's lighting is exactly 1.
+  // The ground around the robot (shifted by whole metres, so the squares stay put): checker
+  // squares fading out, the far ground fading into the horizon, the metre lines. Unlit: facing
+  // straight up, the ground's lighting is exactly 1.
   void DrawGround(const Scene& scene, const Vector3d& centre) const {
     const double z = scene.terrain ? scene.terrain->plane_z_m : 0.0;
-    const double cx = std::floor(centre.x()), cy = std::floor(centre.y());
     glDisable(GL_LIGHTING);
-    // Pushed back a little so that shadows and the trail drawn on it always win.
+    glPushMatrix();
+    glTranslated(std::floor(centre.x()), std::floor(centre.y()), z);
+    // Pushed back a little so that lines, shadows and the trail drawn on it always win.
     glEnable(GL_POLYGON_OFFSET_FILL);
     glPolygonOffset(1.0f, 1.0f);
-    // Texture coordinates come from object x, y: the quads are drawn in world coordinates.
-    BeginWorldTexture(ground_texture, GL_REPLACE);
-    glEnable(GL_FOG);
-    glBegin(GL_QUADS);
-    constexpr int kQuads = 4;  // per side: keeps clipping and interpolation well conditioned
-    const double step = 2.0 * kGroundHalfExtentM / kQuads;
-    for (int i = 0; i < kQuads; ++i) {
-      for (int j = 0; j < kQuads; ++j) {
-        const double x = cx - kGroundHalfExtentM + i * step, y = cy - kGroundHalfExtentM + j * step;
-        glVertex3d(x, y, z);
-        glVertex3d(x + step, y, z);
-        glVertex3d(x + step, y + step, z);
-        glVertex3d(x, y + step, z);
-      }
-    }
-    glEnd();
-    glDisable(GL_FOG);
-    EndWorldTexture();
+    glCallList(checker);
+    glCallList(far_ground);
     glDisable(GL_POLYGON_OFFSET_FILL);
+    glCallList(grid_lines);
+    glPopMatrix();
     glEnable(GL_LIGHTING);
   }
 
@@ -693,19 +734,12 @@ struct OsMesaRenderer::Impl {
     glEnable(GL_POLYGON_OFFSET_FILL);  // as the ground: the shadow and trail lie on it
     glPolygonOffset(1.0f, 1.0f);
     glEnable(GL_CULL_FACE);
-    // The field's squares from a texture, modulated by the lighting (white material).
-    const bool field = tiles.front().field;
-    if (field) {
-      BeginWorldTexture(field_texture, GL_MODULATE);
-      glColor3f(1.0f, 1.0f, 1.0f);
-    }
-    const double radius = field ? kTerrainDrawRadiusM : kBoxDrawRadiusM;
     for (const bool fogged : {false, true}) {
       if (fogged) glEnable(GL_FOG);
       for (const Tile& t : tiles) {
         const Vector3d flat(t.centre.x(), t.centre.y(), 0.0);
         const double distance = (flat - flat_centre).norm() - t.radius;
-        if (distance > radius || fogged != NeedsFog(t.centre, t.radius)) continue;
+        if (distance > t.draw_radius || fogged != NeedsFog(t.centre, t.radius)) continue;
         bool visible = true;
         for (const auto& p : planes) {
           visible = visible && p.head<3>().dot(t.centre) + p.w() > -t.radius;
@@ -714,7 +748,6 @@ struct OsMesaRenderer::Impl {
       }
       glDisable(GL_FOG);
     }
-    if (field) EndWorldTexture();
     glDisable(GL_CULL_FACE);
     glDisable(GL_POLYGON_OFFSET_FILL);
   }
@@ -876,9 +909,10 @@ struct OsMesaRenderer::Impl {
     glLoadMatrixd(view_matrix.data());
     SetLights();
     glEnable(GL_LIGHTING);
-    // The fog starts beyond the robot, however far the eye is from it.
+    // The terrain's fog starts beyond the farthest near square (up to √2·6 m from the target).
     eye = view.eye;
-    fog_start_m = (view.eye - view.target).norm() + kFogBeyondRobotM;
+    fog_start_m = (view.eye - view.target).norm() + std::sqrt(2.0) * kCheckerHalfCells * kCheckerM +
+                  kFogMarginM;
     glFogf(GL_FOG_START, static_cast<float>(fog_start_m));
     glFogf(GL_FOG_END, static_cast<float>(fog_start_m + kFogDepthM));
 
