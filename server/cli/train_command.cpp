@@ -54,6 +54,7 @@ int RunTrain(const TrainOptions& o) {
                                    : std::filesystem::path(o.out).replace_extension().string();
       t.model_path = t.model_name = several ? stem + ".json" : o.out;
       t.curve_path = t.curve_name = stem + ".curve.csv";
+      t.predictions_path = t.predictions_name = stem + ".predictions.csv";
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hexapod train: %s\n", e.what());

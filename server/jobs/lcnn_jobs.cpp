@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <utility>
+#include <vector>
 
 #include "api/lcnn_codec.hpp"
 #include "server/cli/data_file.hpp"
@@ -31,6 +34,33 @@ std::string CurveCsv(const TrainResult& r) {
   return s;
 }
 
+// The rows the scatter shows: the test set's, or the training set's when nothing was held out.
+const Dataset& ScatterRows(const JointTraining& job) {
+  return job.split.test.rows() > 0 ? job.split.test : job.split.train;
+}
+
+// (PID torque, LCNN torque) per scatter row.
+std::vector<std::pair<double, double>> Predictions(const JointTraining& job) {
+  const Dataset& t = ScatterRows(job);
+  std::vector<std::pair<double, double>> out;
+  out.reserve(static_cast<std::size_t>(t.x.rows()));
+  for (Eigen::Index i = 0; i < t.x.rows(); ++i) {
+    const Eigen::VectorXd x = t.x.row(i).transpose();
+    out.emplace_back(t.y[i], job.result.model.Predict(x.data()));
+  }
+  return out;
+}
+
+std::string PredictionsCsv(const JointTraining& job) {
+  std::string s = "pid_torque_nm,lcnn_torque_nm\n";
+  char line[64];
+  for (const auto& [pid, lcnn] : Predictions(job)) {
+    std::snprintf(line, sizeof line, "%.9g,%.9g\n", pid, lcnn);
+    s += line;
+  }
+  return s;
+}
+
 void DrawJoint(const std::string& path, const JointTraining& job) {
   plot::Series train{"train", {}, {}}, test{"test", {}, {}};
   for (std::size_t e = 0; e < job.result.train_curve.size(); ++e) {
@@ -43,14 +73,12 @@ void DrawJoint(const std::string& path, const JointTraining& job) {
   }
   plot::Series scatter{"test rows", {}, {}, "points pt 7 ps 0.4"},
       diagonal{"predicted = PID", {}, {}};
-  const Dataset& t = job.split.test.rows() > 0 ? job.split.test : job.split.train;
   double lo = 0.0, hi = 0.0;
-  for (Eigen::Index i = 0; i < t.x.rows(); ++i) {
-    const Eigen::VectorXd x = t.x.row(i).transpose();
-    scatter.x.push_back(t.y[i]);
-    scatter.y.push_back(job.result.model.Predict(x.data()));
-    lo = std::min(lo, t.y[i]);
-    hi = std::max(hi, t.y[i]);
+  for (const auto& [pid, lcnn] : Predictions(job)) {
+    scatter.x.push_back(pid);
+    scatter.y.push_back(lcnn);
+    lo = std::min(lo, pid);
+    hi = std::max(hi, pid);
   }
   diagonal.x = {lo, hi};
   diagonal.y = {lo, hi};
@@ -161,12 +189,17 @@ json SaveTraining(std::vector<JointTraining>& trainings, const TrainSetup& setup
     cli::PendingFile curve(t.curve_path);
     curve.stream() << CurveCsv(t.result);
     curve.Commit();
+    cli::PendingFile predictions(t.predictions_path);
+    predictions.stream() << PredictionsCsv(t);
+    predictions.Commit();
     summary["joints"][m.joint] = {{"train_mse", t.result.train_mse},
                                   {"test_mse", t.result.test_mse},
                                   {"train_rows", t.split.train.rows()},
                                   {"test_rows", t.split.test.rows()},
                                   {"model", t.model_name},
-                                  {"curve", t.curve_name}};
+                                  {"curve", t.curve_name},
+                                  {"predictions", t.predictions_name},
+                                  {"predictions_rows", t.split.test.rows() > 0 ? "test" : "train"}};
   }
   if (trainings.size() == 1) {
     summary["train_mse"] = trainings[0].result.train_mse;
@@ -215,8 +248,10 @@ json RunTrainJob(const json& spec, JobRun& run) {
   for (auto& t : trainings) {
     t.model_name = JointName(t.joint) + ".json";
     t.curve_name = JointName(t.joint) + ".curve.csv";
+    t.predictions_name = JointName(t.joint) + ".predictions.csv";
     t.model_path = run.Path(t.model_name);
     t.curve_path = run.Path(t.curve_name);
+    t.predictions_path = run.Path(t.predictions_name);
   }
   const bool done =
       TrainJoints(trainings, setup, run.workers(), CountProgress(run, "epochs"), run.ctx().cancel);
@@ -226,6 +261,7 @@ json RunTrainJob(const json& spec, JobRun& run) {
   for (const auto& t : trainings) {
     run.AddArtifact(t.model_name, "application/json", "model");
     run.AddArtifact(t.curve_name, "text/csv", "data");
+    run.AddArtifact(t.predictions_name, "text/csv", "data");
   }
   if (spec.at("picture").get<bool>()) {
     run.DrawPicture("train.png", [&](const std::string& path) { DrawTraining(path, trainings); });

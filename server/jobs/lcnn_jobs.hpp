@@ -30,8 +30,8 @@ struct TrainSetup {
 /// One joint's training, and where its model and curve go.
 struct JointTraining {
   int joint = 0;
-  std::string model_path, curve_path;  ///< files to write
-  std::string model_name, curve_name;  ///< how the summary names them
+  std::string model_path, curve_path, predictions_path;  ///< files to write
+  std::string model_name, curve_name, predictions_name;  ///< how the summary names them
   DatasetSplit split;
   TrainResult result;
 };

@@ -179,6 +179,14 @@ import hashlib, json, sys
 m = json.load(open("m.json"))
 sys.exit(m["provenance"]["data_sha256"] != hashlib.sha256(open("rec.csv", "rb").read()).hexdigest())'
 check "training curve has one row per epoch" test "$(rows m.curve.csv)" -eq 30
+check "predictions: one (PID, LCNN) torque pair per test row" python3 -c '
+import csv, json, sys
+rows = list(csv.DictReader(open("m.predictions.csv")))
+t = json.load(open("t.json"))["joints"]["leg1.hip1"]
+ok = len(rows) == t["test_rows"] > 0 and t["predictions_rows"] == "test"
+ok = ok and all(float(r["pid_torque_nm"]) == float(r["pid_torque_nm"]) for r in rows)
+ok = ok and len({r["lcnn_torque_nm"] for r in rows}) > 1  # a model, not a constant
+sys.exit(not ok)'
 run simulate --seconds 2 --joint leg1.hip1=lcnn:m.json
 check "simulate with an LCNN joint runs (exit 0, or 3 if it blows up)" test "$rc" -eq 0 -o "$rc" -eq 3
 run compare --joint leg1.hip1=lcnn:m.json --seconds 2 --json cmp.json

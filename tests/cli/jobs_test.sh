@@ -104,6 +104,8 @@ run train --data record/record.csv --joint leg1.hip1 --clusters 4 --epochs 30 --
   --out m.json --json t.json
 check "train job = hexapod train (same model)" cmp -s m.json train/leg1.hip1.json
 check "train job = hexapod train (same curve)" cmp -s m.curve.csv train/leg1.hip1.curve.csv
+check "train job = hexapod train (same predictions)" cmp -s m.predictions.csv \
+  train/leg1.hip1.predictions.csv
 check "train job = hexapod train (same errors)" python3 -c '
 import json, sys
 a, b = json.load(open("t.json")), json.load(open("train/result.json"))

@@ -252,6 +252,8 @@ TEST_F(JobTest, ReferencesGoThroughTheResolver) {
   const JobOutcome o = RunJob(spec, ctx);
   EXPECT_TRUE(HasArtifact(o, "leg1.hip1.json"));
   EXPECT_TRUE(HasArtifact(o, "leg1.hip1.curve.csv"));
+  EXPECT_TRUE(HasArtifact(o, "leg1.hip1.predictions.csv"));
+  EXPECT_EQ(o.result["joints"]["leg1.hip1"]["predictions"], "leg1.hip1.predictions.csv");
   EXPECT_EQ(o.result["run"]["data"], json({"job:rec/record.csv"}));
   EXPECT_FALSE(asked.empty());
   EXPECT_EQ(asked.front(), "data job:rec/record.csv");
