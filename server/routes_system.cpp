@@ -1,5 +1,7 @@
 // GET /api/health, /api/version, /api/openapi.yaml, /api/me, and the dashboard's static files.
 
+#include <spdlog/spdlog.h>
+
 #include <fstream>
 #include <sstream>
 
@@ -69,7 +71,12 @@ Reply ServeStatic(const App& app, const Request& req, std::string_view path) {
   const std::filesystem::path file = app.static_root / rel;
   std::error_code ec;
   const auto canonical = std::filesystem::canonical(file, ec);
-  if (ec || !std::filesystem::is_regular_file(canonical, ec)) throw not_found();
+  if (ec || !std::filesystem::is_regular_file(canonical, ec)) {
+    // Logged: under a dashboard page's own URLs a missing file means a broken install.
+    spdlog::info("event=static_not_found file=\"{}\" reason=\"{}\"", file.string(),
+                 ec ? ec.message() : "not a regular file");
+    throw not_found();
+  }
   const auto root = std::filesystem::canonical(app.static_root, ec);
   const auto [end, _] = std::mismatch(root.begin(), root.end(), canonical.begin());
   if (ec || end != root.end()) throw not_found();  // a symlink pointing out of the root
@@ -77,7 +84,11 @@ Reply ServeStatic(const App& app, const Request& req, std::string_view path) {
   http::file_body::value_type body;
   beast::error_code bec;
   body.open(canonical.c_str(), beast::file_mode::scan, bec);
-  if (bec) throw not_found();
+  // It exists, so this is the server's trouble (e.g. out of file descriptors), not a 404.
+  if (bec) {
+    throw ApiError(http::status::internal_server_error, "internal",
+                   "cannot open " + std::string(path) + ": " + bec.message());
+  }
   FileResponse res{http::status::ok, req.version()};
   res.set(http::field::server, "hexapod");
   res.set(http::field::content_type, ContentType(canonical));
