@@ -83,3 +83,16 @@ foreach(suite api auth persistence docs)
                    /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/${suite}_test.py)
   set_tests_properties(server_${suite} PROPERTIES TIMEOUT 900)
 endforeach()
+
+# The dashboard in a real browser: playwright-core (tools/node) driving Debian's Chromium headless
+# against `hexapod serve` on 127.0.0.1 with a fresh data directory; screenshots go to
+# tests/e2e/ in the build tree. e2e_units checks the page's pure modules against api/schemas.
+find_program(HEXAPOD_NODE node REQUIRED)
+foreach(suite units dashboard frames jobs classroom)
+  add_test(NAME e2e_${suite}
+           COMMAND ${CMAKE_COMMAND} -E env HEXAPOD=$<TARGET_FILE:hexapod>
+                   E2E_OUT=${CMAKE_CURRENT_BINARY_DIR}/e2e
+                   ${HEXAPOD_NODE} --test --test-reporter=spec
+                   ${CMAKE_CURRENT_SOURCE_DIR}/e2e/${suite}.test.mjs)
+  set_tests_properties(e2e_${suite} PROPERTIES TIMEOUT 600)
+endforeach()
