@@ -481,18 +481,24 @@ class FramesTest(ServerTestCase):
                                           "width": 1280, "height": 720, "quality": 95}))
                 await asyncio.sleep(4.0)  # read nothing: frames pile up nowhere
                 t_now = c.get(f"/api/sessions/{sid}").json()["state"]["time_s"]
+                numbers = []  # of the frames read until a recent one arrives
                 newest = None
                 deadline = time.monotonic() + 3
                 while time.monotonic() < deadline:
                     m = await asyncio.wait_for(ws.recv(), 3)
                     if isinstance(m, bytes):
                         number, t_s, *_ = parse_frame(m)
+                        numbers.append(number)
                         newest = (number, t_s)
                         if t_s > t_now - 0.5:
                             break
                 self.assertIsNotNone(newest)
                 self.assertGreater(newest[1], t_now - 0.5, "what comes next is recent")
-                self.assertLess(newest[0], 4 * 30, "frames were dropped, not all queued")
+                # Had every frame been queued, reaching a recent one would mean reading them all,
+                # in order; latest-wins leaves only what the socket buffers held, then a jump.
+                self.assertLess(len(numbers), newest[0] / 2, f"frames read: {numbers}")
+                self.assertTrue(any(b - a > 1 for a, b in zip(numbers, numbers[1:])) or
+                                numbers[0] > 1, f"no frame was dropped: {numbers}")
 
         run(scenario())
         st = c.get(f"/api/sessions/{sid}").json()["state"]
