@@ -42,6 +42,13 @@ class Statement {
     Check(sqlite3_bind_null(stmt_, i));
     return *this;
   }
+  /// Binds the values to parameters 1, 2, … in order.
+  template <typename... T>
+  Statement& BindAll(const T&... values) {
+    int i = 0;
+    (Bind(++i, values), ...);
+    return *this;
+  }
   /// True while rows come; false when done.
   bool Step() {
     const int rc = sqlite3_step(stmt_);
@@ -229,11 +236,7 @@ void Store::PutSession(const SessionRow& row) {
   Statement(db_,
             "INSERT OR REPLACE INTO sessions (id, owner, name, config, created_ms) "
             "VALUES (?, ?, ?, ?, ?)")
-      .Bind(1, row.id)
-      .Bind(2, row.owner)
-      .Bind(3, row.name)
-      .Bind(4, row.config_json)
-      .Bind(5, row.created_ms)
+      .BindAll(row.id, row.owner, row.name, row.config_json, row.created_ms)
       .Run();
 }
 
@@ -256,20 +259,9 @@ void Store::InsertJob(const JobRow& r) {
   Statement(db_, (std::string("INSERT INTO jobs (") + kJobColumns +
                   ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
                      .c_str())
-      .Bind(1, r.id)
-      .Bind(2, r.owner)
-      .Bind(3, r.kind)
-      .Bind(4, r.spec_json)
-      .Bind(5, r.state)
-      .Bind(6, r.progress)
-      .Bind(7, r.message)
-      .Bind(8, r.error)
-      .Bind(9, r.result_json)
-      .Bind(10, r.artifacts_json)
-      .Bind(11, r.created_ms)
-      .Bind(12, r.started_ms)
-      .Bind(13, r.finished_ms)
-      .Bind(14, static_cast<std::int64_t>(r.attempts))
+      .BindAll(r.id, r.owner, r.kind, r.spec_json, r.state, r.progress, r.message, r.error,
+               r.result_json, r.artifacts_json, r.created_ms, r.started_ms, r.finished_ms,
+               static_cast<std::int64_t>(r.attempts))
       .Run();
 }
 
@@ -278,16 +270,8 @@ void Store::UpdateJob(const JobRow& r) {
   Statement(db_,
             "UPDATE jobs SET state = ?, progress = ?, message = ?, error = ?, result = ?, "
             "artifacts = ?, started_ms = ?, finished_ms = ?, attempts = ? WHERE id = ?")
-      .Bind(1, r.state)
-      .Bind(2, r.progress)
-      .Bind(3, r.message)
-      .Bind(4, r.error)
-      .Bind(5, r.result_json)
-      .Bind(6, r.artifacts_json)
-      .Bind(7, r.started_ms)
-      .Bind(8, r.finished_ms)
-      .Bind(9, static_cast<std::int64_t>(r.attempts))
-      .Bind(10, r.id)
+      .BindAll(r.state, r.progress, r.message, r.error, r.result_json, r.artifacts_json,
+               r.started_ms, r.finished_ms, static_cast<std::int64_t>(r.attempts), r.id)
       .Run();
 }
 
@@ -313,16 +297,8 @@ void Store::InsertModel(const ModelRow& r) {
   Statement(db_, (std::string("INSERT INTO models (") + kModelColumns +
                   ") VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
                      .c_str())
-      .Bind(1, r.id)
-      .Bind(2, r.owner)
-      .Bind(3, r.name)
-      .Bind(4, r.joint)
-      .Bind(5, static_cast<std::int64_t>(r.inputs))
-      .Bind(6, static_cast<std::int64_t>(r.clusters))
-      .Bind(7, r.source)
-      .Bind(8, r.sha256)
-      .Bind(9, r.bytes)
-      .Bind(10, r.created_ms)
+      .BindAll(r.id, r.owner, r.name, r.joint, static_cast<std::int64_t>(r.inputs),
+               static_cast<std::int64_t>(r.clusters), r.source, r.sha256, r.bytes, r.created_ms)
       .Run();
 }
 
