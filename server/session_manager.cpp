@@ -96,6 +96,7 @@ void SessionManager::Delete(const Identity& who, const std::string& id) {
     runner = std::move(it->second);
     sessions_.erase(it);
   }
+  runner->Close("deleted", who.name);
   store_.DeleteSession(id);
   // The runner stops when the last holder (maybe a request in flight) lets go.
 }
@@ -134,6 +135,7 @@ void SessionManager::ExpireLoop() {
     lock.unlock();
     for (const auto& s : expired) {
       spdlog::info("event=session_expired session={} owner={}", s->id(), s->owner());
+      s->Close("expired");
       store_.DeleteSession(s->id());
     }
     expired.clear();

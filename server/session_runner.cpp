@@ -113,19 +113,32 @@ SessionRunner::SessionRunner(std::string id, std::string owner, std::string name
 }
 
 SessionRunner::~SessionRunner() {
-  Emit(Event("closed", Status().time_s));
   std::vector<std::shared_ptr<MessageSink>> sinks;
+  bool closed = false;
   {
     std::lock_guard lock(mutex_);
     stop_ = true;
+    closed = closed_;
     for (const auto& s : subscribers_) {
       if (auto p = s.sink.lock()) sinks.push_back(std::move(p));
     }
   }
-  for (const auto& s : sinks) s->CloseSink("session closed");
+  for (const auto& s : sinks) s->CloseSink(closed ? "session closed" : "server stopping");
   wake_.notify_all();
   thread_.join();
   FinishSteps();
+}
+
+void SessionRunner::Close(std::string_view reason, std::string_view by) {
+  {
+    std::lock_guard lock(mutex_);
+    if (closed_) return;
+    closed_ = true;
+  }
+  json event = Event("closed", Status().time_s);
+  event["reason"] = reason;
+  if (!by.empty()) event["by"] = by;
+  Emit(std::move(event));
 }
 
 std::future<void> SessionRunner::Post(Command command) {

@@ -51,8 +51,12 @@ class SessionRunner {
   /// Builds the simulation (throws api::CodecError for a bad scenario) and starts the thread.
   SessionRunner(std::string id, std::string owner, std::string name, api::SessionConfig config,
                 std::int64_t created_ms);
-  /// Stops and joins the thread; watchers get a "closed" event.
+  /// Stops and joins the thread and closes the watchers' streams (code 1001). Only a Close()d
+  /// session told them it is gone: a server that stops keeps its sessions for the next start.
   ~SessionRunner();
+  /// Tells every watcher the session is gone: a "closed" event with `reason` ("deleted" or
+  /// "expired") and, when not empty, `by` (who deleted it).
+  void Close(std::string_view reason, std::string_view by = {});
   SessionRunner(const SessionRunner&) = delete;
   SessionRunner& operator=(const SessionRunner&) = delete;
 
@@ -147,6 +151,7 @@ class SessionRunner {
   std::condition_variable wake_;
   std::vector<Command> mailbox_;
   bool stop_ = false;
+  bool closed_ = false;  // Close() was called
   bool paused_;
   std::optional<double> speed_;
   int pending_steps_ = 0;

@@ -37,7 +37,8 @@ export function initSessions() {
   on('session', renderSession);
   on('event', (ev) => {
     if (ev.event === 'closed') {
-      toast('The session was closed (deleted or expired).', 'warn');
+      const why = ev.reason === 'deleted' ? `deleted${ev.by ? ` by ${ev.by}` : ''}` : ev.reason ?? 'closed';
+      toast(`The session was ${why}.`, 'warn');
       refreshList();
     } else if (CLOCK_EVENTS.has(ev.event)) {
       // Someone (another tab, a teacher, a script) changed the clock: show the new state.

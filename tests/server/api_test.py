@@ -339,10 +339,13 @@ class StreamTest(ServerTestCase):
                 try:
                     while True:
                         m = json.loads(await asyncio.wait_for(ws.recv(), 5))
-                        events.append(m.get("event"))
+                        events.append(m)
                 except websockets.exceptions.ConnectionClosed as e:
                     self.assertEqual(e.code, 1001)
-                self.assertIn("closed", events)
+                closed = [m for m in events if m.get("event") == "closed"]
+                self.assertEqual(len(closed), 1, events)
+                self.assertEqual(closed[0]["reason"], "deleted")
+                self.assertEqual(closed[0]["by"], "local")
 
         run(scenario())
 

@@ -547,7 +547,9 @@ class WebSocketMessageTest(unittest.TestCase):
             {"event": "controller_swap", "joints": ["leg1.hip1"], "controller": "lcnn",
              "model_id": "m-1", "by": "alice"},
             {"event": "gains", "joints": JOINT_NAMES, "controller": "pid", "gains": GAINS},
-            {"event": "gains", "joints": ["leg0.knee"], "gains": GAINS}, {"event": "closed"},
+            {"event": "gains", "joints": ["leg0.knee"], "gains": GAINS},
+            {"event": "closed", "reason": "deleted", "by": "alice"},
+            {"event": "closed", "reason": "expired"},
             {"event": "reset"}, {"event": "play", "by": "bob"}, {"event": "pause"},
             {"event": "speed", "speed": "max"}, {"event": "gait", "gait": GAIT},
         ]:
@@ -576,6 +578,7 @@ class WebSocketMessageTest(unittest.TestCase):
         self.bad(s, t, "/metrics/fallen")
         self.bad(s, {"type": "event", "event": "explode", "t_s": 1}, "/event")
         self.bad(s, {"type": "event", "event": "diverged", "t_s": 1}, "(the document)")
+        self.bad(s, {"type": "event", "event": "closed", "t_s": 1}, "(the document)")
         self.bad(s, {"type": "event", "event": "phase", "t_s": 1, "leg": 6, "phase": "swing"},
                  "/leg")
         self.bad(s, {"type": "event", "event": "phase", "t_s": 1, "leg": 1}, "(the document)")
