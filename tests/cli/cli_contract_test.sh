@@ -4,31 +4,7 @@
 # Usage: HEXAPOD=path/to/hexapod bash tests/cli/cli_contract_test.sh
 set -euo pipefail
 
-: "${HEXAPOD:?set HEXAPOD to the hexapod binary}"
-HEXAPOD=$(realpath "$HEXAPOD")
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-cd "$tmp"
-
-passed=0
-fail() {
-  echo "FAIL: $*" >&2
-  if [[ -s err.txt ]]; then sed 's/^/  stderr: /' err.txt >&2; fi
-  echo "$passed passed, 1 failed"
-  exit 1
-}
-# check NAME COMMAND...: COMMAND must succeed.
-check() {
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else fail "$name"; fi
-}
-# run ARGS...: runs hexapod with stdout in out.txt, stderr in err.txt and the exit code in $rc.
-run() {
-  rc=0
-  "$HEXAPOD" "$@" >out.txt 2>err.txt || rc=$?
-}
-rows() { echo $(($(wc -l <"$1") - 1)); }
+. "$(dirname "$0")/lib.sh"
 
 # --- help and version -----------------------------------------------------------------------------
 run --help
@@ -459,4 +435,4 @@ sys.exit(r["size"] != "640x480" or r["frames"] != 5 or r["quality"] != 80
          or not r["first_frame_ms"] > 0 or not r["jpeg_bytes"]["mean"] > 1000
          or not r["png_bytes"] > 1000)'
 
-echo "$passed passed, 0 failed"
+finish

@@ -5,31 +5,9 @@
 # Usage: HEXAPOD=path/to/hexapod bash tests/cli/jobs_test.sh
 set -euo pipefail
 
-: "${HEXAPOD:?set HEXAPOD to the hexapod binary}"
-HEXAPOD=$(realpath "$HEXAPOD")
 examples=$(realpath "$(dirname "$0")/../../docs/examples/jobs")
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-cp "$examples"/*.json "$tmp"/
-cd "$tmp"
-
-passed=0
-fail() {
-  echo "FAIL: $*" >&2
-  if [[ -s err.txt ]]; then sed 's/^/  stderr: /' err.txt >&2; fi
-  echo "$passed passed, 1 failed"
-  exit 1
-}
-check() {
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else fail "$name"; fi
-}
-run() {
-  rc=0
-  "$HEXAPOD" "$@" >out.txt 2>err.txt || rc=$?
-}
-rows() { echo $(($(wc -l <"$1") - 1)); }
+. "$(dirname "$0")/lib.sh"
+cp "$examples"/*.json .
 
 # result_ok DIR KIND: result.json names the kind, lists artifacts that exist, and no .partial
 # file is left behind.
@@ -259,4 +237,4 @@ check "Ctrl-C: exits 1" test "$rc" -eq 1
 check "Ctrl-C: says it was cancelled" grep -q cancelled err.txt
 check "Ctrl-C: no result.json" test ! -e long/result.json
 
-echo "$passed passed, 0 failed"
+finish
