@@ -34,6 +34,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace hexapod {
 namespace {
@@ -283,6 +284,46 @@ Eigen::VectorXd Lcnn::Forward(const Eigen::MatrixXd& x) const {
   return y;
 }
 
+namespace {
+
+/// Adds Σ_t weight_t·∂y_t/∂θ of the cluster whose params column is `col` over one block (whose
+/// ridges EvaluateCluster left in w, keep_ridges = true) into g, that cluster's gradient column.
+/// Overwrites w.p. delta and grad_w are scratch (kBlockRows and n × n).
+void AccumulateClusterGradient(BlockScratch& w, Eigen::Index rows, const double* col, int n,
+                               const Slope& c, const double* weight_block, Eigen::VectorXd& delta,
+                               Eigen::MatrixXd& grad_w, double* g) {
+  const double v = col[n * n + n];
+  const double* cluster = w.cluster.data();
+  double* dl = delta.data();
+  double grad_v = 0.0;
+  for (Eigen::Index t = 0; t < rows; ++t) {
+    grad_v += weight_block[t] * cluster[t];
+    // δ of the notes times the caller's weight.
+    dl[t] = (v * c.k) * weight_block[t] * cluster[t] * (1.0 - cluster[t]);
+  }
+  g[n * n + n] += grad_v;
+  // h_tj = δ_t · g_tj overwrites p (p and q are not needed afterwards).
+  for (int j = 0; j < n; ++j) {
+    double* p = w.p.col(j).data();
+    const double* q = w.q.col(j).data();
+    for (Eigen::Index t = 0; t < rows; ++t) {
+      p[t] = dl[t] * (c.k * (p[t] * (1.0 - p[t]) - q[t] * (1.0 - q[t])));
+    }
+  }
+  const auto h = w.p.topRows(rows);
+  grad_w.noalias() = h.transpose() * w.z.topRows(rows);
+  // ∂/∂w_ji = Σ_t h_tj z_ti (W row-major in the column); ∂/∂r_i = −Σ_j (Σ_t h_tj) w_ji.
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) g[j * n + i] += grad_w(j, i);
+  }
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+      weights(col, n, n);
+  const Eigen::VectorXd h_sum = h.colwise().sum().transpose();
+  for (int i = 0; i < n; ++i) g[n * n + i] -= h_sum.dot(weights.col(i));
+}
+
+}  // namespace
+
 Eigen::VectorXd Lcnn::ForwardAndGradient(const Eigen::MatrixXd& x, const Eigen::VectorXd& weight,
                                          Eigen::MatrixXd& grad) const {
   CheckBatchInput(shape_, x);
@@ -300,40 +341,62 @@ Eigen::VectorXd Lcnn::ForwardAndGradient(const Eigen::MatrixXd& x, const Eigen::
   for (Eigen::Index begin = 0; begin < x.rows(); begin += kBlockRows) {
     const Eigen::Index rows = std::min(kBlockRows, x.rows() - begin);
     double* y_block = y.data() + begin;
-    const double* weight_block = weight.data() + begin;
     for (int mu = 0; mu < shape_.clusters; ++mu) {
       const double* col = params_.col(mu).data();
-      const double v = col[n * n + n];
       EvaluateCluster(x, begin, rows, col, n, c, /*keep_ridges=*/true, scratch);
+      const double v = col[n * n + n];
       const double* cluster = scratch.cluster.data();
-      double* dl = delta.data();
-      double grad_v = 0.0;
-      for (Eigen::Index t = 0; t < rows; ++t) {
-        y_block[t] += v * cluster[t];
-        grad_v += weight_block[t] * cluster[t];
-        // δ of the notes times the caller's weight.
-        dl[t] = (v * c.k) * weight_block[t] * cluster[t] * (1.0 - cluster[t]);
-      }
-      double* g = grad.col(mu).data();
-      g[n * n + n] += grad_v;
-      // h_tj = δ_t · g_tj overwrites p (p and q are not needed afterwards).
-      for (int j = 0; j < n; ++j) {
-        double* p = scratch.p.col(j).data();
-        const double* q = scratch.q.col(j).data();
-        for (Eigen::Index t = 0; t < rows; ++t) {
-          p[t] = dl[t] * (c.k * (p[t] * (1.0 - p[t]) - q[t] * (1.0 - q[t])));
-        }
-      }
-      const auto h = scratch.p.topRows(rows);
-      grad_w.noalias() = h.transpose() * scratch.z.topRows(rows);
-      // ∂/∂w_ji = Σ_t h_tj z_ti (W row-major in the column); ∂/∂r_i = −Σ_j (Σ_t h_tj) w_ji.
-      for (int j = 0; j < n; ++j) {
-        for (int i = 0; i < n; ++i) g[j * n + i] += grad_w(j, i);
-      }
-      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
-          weights(col, n, n);
-      const Eigen::VectorXd h_sum = h.colwise().sum().transpose();
-      for (int i = 0; i < n; ++i) g[n * n + i] -= h_sum.dot(weights.col(i));
+      for (Eigen::Index t = 0; t < rows; ++t) y_block[t] += v * cluster[t];
+      AccumulateClusterGradient(scratch, rows, col, n, c, weight.data() + begin, delta, grad_w,
+                                grad.col(mu).data());
+    }
+  }
+  return y;
+}
+
+Eigen::VectorXd Lcnn::ResidualGradient(const Eigen::MatrixXd& x, const Eigen::VectorXd& target,
+                                       const Eigen::VectorXd& sample_weight, double divisor,
+                                       Eigen::MatrixXd& grad) const {
+  CheckBatchInput(shape_, x);
+  if (target.size() != x.rows()) {
+    Fail("lcnn: " + std::to_string(target.size()) + " targets for " + std::to_string(x.rows()) +
+         " rows");
+  }
+  const bool weighted = sample_weight.size() > 0;
+  if (weighted && sample_weight.size() != x.rows()) {
+    Fail("lcnn: " + std::to_string(sample_weight.size()) + " sample weights for " +
+         std::to_string(x.rows()) + " rows");
+  }
+  const int n = shape_.inputs;
+  const Slope c(shape_);
+  grad.setZero(params_.rows(), params_.cols());
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(x.rows());
+  // Every cluster's ridges for one block: the residual needs all clusters before any gradient.
+  std::vector<BlockScratch> scratch(static_cast<std::size_t>(shape_.clusters), BlockScratch(n));
+  Eigen::VectorXd delta(kBlockRows), residual(kBlockRows);
+  Eigen::MatrixXd grad_w(n, n);
+  for (Eigen::Index begin = 0; begin < x.rows(); begin += kBlockRows) {
+    const Eigen::Index rows = std::min(kBlockRows, x.rows() - begin);
+    double* y_block = y.data() + begin;
+    for (int mu = 0; mu < shape_.clusters; ++mu) {
+      const double* col = params_.col(mu).data();
+      BlockScratch& w = scratch[static_cast<std::size_t>(mu)];
+      EvaluateCluster(x, begin, rows, col, n, c, /*keep_ridges=*/true, w);
+      const double v = col[n * n + n];
+      const double* cluster = w.cluster.data();
+      for (Eigen::Index t = 0; t < rows; ++t) y_block[t] += v * cluster[t];
+    }
+    const double* t_block = target.data() + begin;
+    double* e = residual.data();
+    if (weighted) {
+      const double* s = sample_weight.data() + begin;
+      for (Eigen::Index t = 0; t < rows; ++t) e[t] = s[t] * (y_block[t] - t_block[t]) / divisor;
+    } else {
+      for (Eigen::Index t = 0; t < rows; ++t) e[t] = (y_block[t] - t_block[t]) / divisor;
+    }
+    for (int mu = 0; mu < shape_.clusters; ++mu) {
+      AccumulateClusterGradient(scratch[static_cast<std::size_t>(mu)], rows, params_.col(mu).data(),
+                                n, c, e, delta, grad_w, grad.col(mu).data());
     }
   }
   return y;

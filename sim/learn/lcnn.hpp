@@ -3,11 +3,10 @@
 // gradients, and the model (network + scaling + provenance) that a joint controller runs.
 // Pure math on Eigen: no I/O here (model files are api/lcnn_codec).
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace hexapod {
 
@@ -34,7 +33,7 @@ struct LcnnShape {
 /// the last row holds v_μ.
 class Lcnn {
  public:
-  explicit Lcnn(const LcnnShape& shape);  ///< all weights zero
+  explicit Lcnn(const LcnnShape& shape);                 ///< all weights zero
   Lcnn(const LcnnShape& shape, Eigen::MatrixXd params);  ///< throws on a shape mismatch
 
   const LcnnShape& shape() const { return shape_; }
@@ -49,6 +48,14 @@ class Lcnn {
   /// y per row. With weight = e (y − t) this is the gradient of ½Σe².
   Eigen::VectorXd ForwardAndGradient(const Eigen::MatrixXd& x, const Eigen::VectorXd& weight,
                                      Eigen::MatrixXd& grad) const;
+  /// The training pass fused: y for every row, then the gradient of the weighted squared error,
+  /// grad = Σ_t e_t·∂y_t/∂θ with e_t = s_t·(y_t − target_t)/divisor (s_t = sample_weight[t],
+  /// or 1 when sample_weight is empty), in one sweep over the rows. Equals ForwardAndGradient
+  /// with weight = e bit for bit, without the separate Forward that computing e first costs.
+  /// Returns y.
+  Eigen::VectorXd ResidualGradient(const Eigen::MatrixXd& x, const Eigen::VectorXd& target,
+                                   const Eigen::VectorXd& sample_weight, double divisor,
+                                   Eigen::MatrixXd& grad) const;
 
   /// Throws std::invalid_argument when any parameter is not finite or the shape is bad.
   void Validate() const;

@@ -328,7 +328,7 @@ TrainResult TrainLcnn(const Dataset& train, const Dataset& test, const TrainConf
   Eigen::MatrixXd grad, first_moment = Eigen::MatrixXd::Zero(net.params().rows(), shape.clusters);
   Eigen::MatrixXd second_moment = first_moment;
   double beta1_power = 1.0, beta2_power = 1.0;
-  Eigen::VectorXd y = net.Forward(x);
+  const Eigen::VectorXd no_sample_weights;
   // Capped: a huge epoch count meant to be cancelled must not reserve gigabytes up front.
   const auto reserve = static_cast<std::size_t>(std::min(config.epochs, 1 << 16));
   result.train_curve.reserve(reserve);
@@ -337,8 +337,10 @@ TrainResult TrainLcnn(const Dataset& train, const Dataset& test, const TrainConf
   int epochs_run = 0;
   for (int epoch = 0; epoch < config.epochs; ++epoch) {
     if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) break;
-    const Eigen::VectorXd weight = (y - target) / rows;  // ∂(½·mean e²)/∂y
-    net.ForwardAndGradient(x, weight, grad);
+    // One sweep: y at the current params, the residual (y − t)/rows = ∂(½·mean e²)/∂y and the
+    // gradient. That y is also the train error after the previous epoch's update.
+    const Eigen::VectorXd y = net.ResidualGradient(x, target, no_sample_weights, rows, grad);
+    if (epoch > 0) result.train_curve.push_back(PhysicalMse(y, train.y, model.scaling));
     beta1_power *= kBeta1;
     beta2_power *= kBeta2;
     first_moment = kBeta1 * first_moment + (1.0 - kBeta1) * grad;
@@ -362,8 +364,6 @@ TrainResult TrainLcnn(const Dataset& train, const Dataset& test, const TrainConf
       first_moment.row(v_row).setZero();
     }
 
-    y = net.Forward(x);
-    result.train_curve.push_back(PhysicalMse(y, train.y, model.scaling));
     if (has_test)
       result.test_curve.push_back(PhysicalMse(net.Forward(x_test), test.y, model.scaling));
     epochs_run = epoch + 1;
@@ -374,6 +374,10 @@ TrainResult TrainLcnn(const Dataset& train, const Dataset& test, const TrainConf
         progress(static_cast<std::size_t>(epochs_run), static_cast<std::size_t>(config.epochs));
       }
     }
+  }
+  // The last epoch's train error (the loop records each one at the start of the next).
+  if (epochs_run > 0) {
+    result.train_curve.push_back(PhysicalMse(net.Forward(x), train.y, model.scaling));
   }
   if (progress) {
     progress(static_cast<std::size_t>(epochs_run), static_cast<std::size_t>(config.epochs));

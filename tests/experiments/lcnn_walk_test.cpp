@@ -18,8 +18,12 @@ TEST(LcnnWalk, Leg1Hip1OnItsNetworkWalksLikeThePid) {
   EXPECT_FALSE(r.swapped_divergence.has_value());
   EXPECT_FALSE(r.swapped.fell);
   EXPECT_GE(r.swapped.distance_m, 0.8 * r.baseline.distance_m);
-  // Through a gait cycle the joint moves as under PID (the raw series drift apart in phase).
   const JointComparison& c = r.joints.at(joint);
+  // The figure: the raw 40 s angle series, step by step. It needs the swapped walk to keep
+  // in step with the PID walk — the same number of simulation steps per gait phase once the start
+  // has settled — not just a similar cycle (docs/lcnn.md).
+  EXPECT_GE(c.angle.correlation, 0.9);
+  // Through a gait cycle the joint moves as under PID.
   EXPECT_GE(c.angle_profile.correlation, 0.9);
   EXPECT_GE(c.angle_profile.swapped_cycles, 20);
 }

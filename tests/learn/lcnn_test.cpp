@@ -202,6 +202,47 @@ TEST(Lcnn, GradientIsLinearInTheWeights) {
   EXPECT_GT(g1.cwiseAbs().maxCoeff(), 1e-3);
 }
 
+TEST(Lcnn, ResidualGradientIsForwardAndGradientOfTheResidualBitForBit) {
+  std::mt19937_64 rng(21);
+  // 700 rows: several blocks and a partial last one; 9 inputs and 6 as the trainer uses them.
+  for (const LcnnShape shape : {LcnnShape{9, 16, 6.0}, LcnnShape{6, 5, 4.0}}) {
+    const Lcnn net(shape, RandomParams(shape, rng));
+    const Eigen::MatrixXd x = RandomRows(700, shape.inputs, rng);
+    const Eigen::VectorXd target = Eigen::VectorXd::Random(700);
+    const Eigen::VectorXd sample = Eigen::VectorXd::Random(700).cwiseAbs();
+    const double divisor = 700.0;
+    const Eigen::VectorXd y_ref = net.Forward(x);
+
+    Eigen::MatrixXd expected, fused;
+    net.ForwardAndGradient(x, (y_ref - target) / divisor, expected);
+    const Eigen::VectorXd y = net.ResidualGradient(x, target, Eigen::VectorXd(), divisor, fused);
+    EXPECT_EQ(y, y_ref);
+    EXPECT_EQ(fused, expected);
+    EXPECT_GT(fused.cwiseAbs().maxCoeff(), 1e-4);
+
+    // Sample weights scale each row's residual.
+    const Eigen::VectorXd weighted_residual =
+        (sample.array() * (y_ref - target).array() / divisor).matrix();
+    net.ForwardAndGradient(x, weighted_residual, expected);
+    net.ResidualGradient(x, target, sample, divisor, fused);
+    EXPECT_EQ(fused, expected);
+  }
+}
+
+TEST(Lcnn, ResidualGradientRejectsMismatchedSizes) {
+  const Lcnn net(LcnnShape{6, 4, 6.0});
+  Eigen::MatrixXd grad;
+  const Eigen::MatrixXd x = Eigen::MatrixXd::Zero(5, 6);
+  EXPECT_THROW(net.ResidualGradient(Eigen::MatrixXd::Zero(5, 5), Eigen::VectorXd::Zero(5),
+                                    Eigen::VectorXd(), 5.0, grad),
+               std::invalid_argument);
+  EXPECT_THROW(net.ResidualGradient(x, Eigen::VectorXd::Zero(4), Eigen::VectorXd(), 5.0, grad),
+               std::invalid_argument);
+  EXPECT_THROW(
+      net.ResidualGradient(x, Eigen::VectorXd::Zero(5), Eigen::VectorXd::Ones(3), 5.0, grad),
+      std::invalid_argument);
+}
+
 TEST(LcnnShape, MinSlopeIsWhereACentredClusterSwitchesOn) {
   EXPECT_NEAR(LcnnShape::MinSlope(6), 2.0 * std::atanh(11.0 / 12.0), 1e-12);
   EXPECT_NEAR(LcnnShape::MinSlope(6), 3.14, 0.005);
