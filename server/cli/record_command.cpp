@@ -1,4 +1,5 @@
-// `hexapod record`: a PID walk recorded as LCNN training data (inputs and torque per joint).
+// `hexapod record`: a PID walk (or stand, or stand-up from lying) recorded as LCNN training data
+// (inputs and torque per joint).
 
 #include <cstdio>
 #include <memory>
@@ -16,6 +17,8 @@ struct RecordOptions {
   double seconds = 20.0;
   std::uint32_t seed = 1;
   std::string preset = "default";
+  std::string start = "stand";  // spelt as `hexapod simulate --start`
+  bool no_walk = false;         // as `hexapod simulate --no-walk`
   std::vector<std::string> drive;
   std::string out;
 };
@@ -24,6 +27,8 @@ int RunRecord(const RecordOptions& o) {
   Scenario scenario;
   scenario.preset = o.preset;
   scenario.physics.seed = o.seed;
+  scenario.start = o.start == "lying" ? StartPose::kLying : StartPose::kStand;
+  scenario.walk = !o.no_walk;
   std::unique_ptr<Simulation> sim;
   std::unique_ptr<PendingFile> file;
   try {
@@ -49,8 +54,9 @@ int RunRecord(const RecordOptions& o) {
     return kExitDiverged;
   }
   file->Commit();
-  std::printf("%lld rows (%g s at %g s per step, preset %s) -> %s\n", static_cast<long long>(rows),
-              o.seconds, scenario.physics.dt_s, o.preset.c_str(), o.out.c_str());
+  std::printf("%lld rows (%g s %s from %s at %g s per step, preset %s) -> %s\n",
+              static_cast<long long>(rows), o.seconds, o.no_walk ? "standing" : "walking",
+              o.start.c_str(), scenario.physics.dt_s, o.preset.c_str(), o.out.c_str());
   return kExitOk;
 }
 
@@ -59,7 +65,8 @@ int RunRecord(const RecordOptions& o) {
 Command AddRecordCommand(CLI::App& root) {
   auto o = std::make_shared<RecordOptions>();
   CLI::App* app = root.add_subcommand(
-      "record", "Record a PID walk as LCNN training data: every joint's inputs and torque");
+      "record",
+      "Record a PID walk (or stand) as LCNN training data: every joint's inputs and torque");
   app->add_option("--seconds", o->seconds, "Simulated duration")
       ->capture_default_str()
       ->check(CLI::Range(0.005, 3600.0));
@@ -67,6 +74,12 @@ Command AddRecordCommand(CLI::App& root) {
   app->add_option("--preset", o->preset, "PID gain preset")
       ->capture_default_str()
       ->check(CLI::IsMember(PresetNames()));
+  app->add_option("--start", o->start,
+                  "Start pose: stand, or lying on the ground (the robot stands up first: varied "
+                  "states)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"stand", "lying"}));
+  app->add_flag("--no-walk", o->no_walk, "Only stand: hold the stance START pose");
   app->add_option("--drive", o->drive,
                   "Drive joints with other controllers (e.g. leg1.hip1=lcnn:m.json) while the "
                   "preset's PIDs label every row")

@@ -1,4 +1,4 @@
-// The record kind: a PID walk as LCNN training data.
+// The record kind: a PID walk (or stand, or stand-up from lying) as LCNN training data.
 
 #include "server/jobs/record_job.hpp"
 
@@ -35,6 +35,9 @@ Scenario RecordScenario(const json& spec) {
   Scenario s;
   s.preset = spec.at("preset").get<std::string>();
   s.physics.seed = spec.at("seed").get<std::uint32_t>();
+  // The same fields and meaning as the simulate kind's (`--start`, `--no-walk`).
+  s.start = spec.at("start") == "lying" ? StartPose::kLying : StartPose::kStand;
+  s.walk = spec.at("walk").get<bool>();
   InputCheck("spec", [&] { s.Validate(); });
   return s;
 }
@@ -71,6 +74,8 @@ json RunRecordJob(const json& spec, JobRun& run) {
   return {{"run", cli::RunRecord("record", {{"seconds", seconds},
                                             {"seed", scenario.physics.seed},
                                             {"preset", scenario.preset},
+                                            {"start", StartPoseName(scenario.start)},
+                                            {"walk", scenario.walk},
                                             {"drive", JointChoiceTexts(drive)},
                                             {"dt_s", scenario.physics.dt_s}})},
           {"rows", rows},

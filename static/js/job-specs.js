@@ -54,11 +54,13 @@ export const JOB_KINDS = {
   },
   record: {
     label: 'Record training data',
-    help: 'A PID walk recorded as LCNN training data (every joint\'s inputs and torque): the input of train and study jobs.',
+    help: 'A PID walk (or stand, or stand-up from lying) recorded as LCNN training data (every joint\'s inputs and torque): the input of train and study jobs.',
     fields: [
       { name: 'seconds', label: 'Seconds', type: 'number', default: 20, min: 0.005, max: 3600 },
       { name: 'seed', label: 'Seed', type: 'integer', default: 1, min: 0, max: 4294967295 },
       { name: 'preset', label: 'Preset', type: 'select', default: 'default', options: ['default', 'study'] },
+      { name: 'start', label: 'Start pose', type: 'select', default: 'stand', options: ['stand', 'lying'] },
+      { name: 'walk', label: 'Walk', type: 'bool', default: true },
     ],
   },
   train: {

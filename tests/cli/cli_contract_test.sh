@@ -142,6 +142,32 @@ h = open("rec.csv").readline().strip().split(",")
 want = ["t_s"] + ["leg%d_%s_%s" % (l, j, c) for l in range(6) for j in ("hip1", "hip2", "knee")
                   for c in ["in%d" % i for i in range(9)] + ["torque_nm"]]
 sys.exit(h != want)'
+# --no-walk holds the stance: every Hip-1 stays within a few degrees (the walk strokes it ±20°).
+run record --seconds 3 --no-walk --out rec_stand.csv
+check "record --no-walk exits 0 with 600 rows" test "$rc" -eq 0 -a "$(rows rec_stand.csv)" -eq 600
+check "record --no-walk: the robot stands (Hip-1 spans < 5°), the walk strokes it (> 20°)" \
+  python3 -c '
+import csv, sys
+def spans(f):
+    r = list(csv.DictReader(open(f)))
+    return [max(a) - min(a) for a in
+            ([float(x["leg%d_hip1_in0" % l]) for x in r] for l in range(6))]
+sys.exit(not (max(spans("rec_stand.csv")) < 5 and min(spans("rec.csv")) > 20))'
+# --start lying: the robot stands up from the ground first, through states a stand never visits.
+run record --seconds 3 --no-walk --start lying --out rec_lying.csv
+check "record --start lying exits 0 with 600 rows" test "$rc" -eq 0 -a "$(rows rec_lying.csv)" -eq 600
+check "record --start lying starts off the stance pose and sweeps the joints through it" \
+  python3 -c '
+import csv, sys
+s, l = (list(csv.DictReader(open(f))) for f in ("rec_stand.csv", "rec_lying.csv"))
+# The knee (in2) starts > 30° from the standing start; Hip-2 sweeps > 20° more than standing.
+far = all(abs(float(l[0]["leg%d_hip1_in2" % g]) - float(s[0]["leg%d_hip1_in2" % g])) > 30
+          for g in range(6))
+span = lambda r, g: max(float(x["leg%d_hip1_in1" % g]) for x in r) - min(
+    float(x["leg%d_hip1_in1" % g]) for x in r)
+sys.exit(not (far and all(span(l, g) > span(s, g) + 20 for g in range(6))))'
+run record --seconds 1 --start sitting --out bad.csv
+check "record --start sitting exits 2 and writes nothing" test "$rc" -eq 2 -a ! -e bad.csv
 run train --data rec.csv --joint leg1.hip1 --clusters 4 --epochs 30 --out m.json --json t.json \
   --picture t.png
 check "train exits 0" test "$rc" -eq 0

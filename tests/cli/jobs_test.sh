@@ -51,6 +51,17 @@ check "record job reports its rows" python3 -c '
 import json, sys
 r = json.load(open("record/result.json"))
 sys.exit(r["rows"] != 600 or r["completed"] is not True)'
+# Standing up from lying without walking: the spec's start and walk are --start and --no-walk.
+printf '{"kind": "record", "seconds": 2, "seed": 3, "start": "lying", "walk": false}\n' >stand.json
+run run stand.json --out stand
+check "run a standing record job exits 0" test "$rc" -eq 0
+run record --seconds 2 --seed 3 --start lying --no-walk --out stand.csv
+check "record job with walk=false, start=lying = hexapod record --no-walk --start lying" \
+  cmp -s stand.csv stand/record.csv
+check "standing record job reports start and walk in its run record" python3 -c '
+import json, sys
+r = json.load(open("stand/result.json"))["run"]
+sys.exit(r["start"] != "lying" or r["walk"] is not False)'
 
 run sweep --kp 1:3:1 --ki 0.5:1:0.5 --seconds 1 --out sw.csv
 check "sweep job = hexapod sweep (same CSV)" cmp -s sw.csv sweep/sweep.csv
