@@ -119,9 +119,11 @@ LcnnModel LcnnModelFromJson(const json& j) {
   m.net = Lcnn(shape, std::move(w));
   const json& sc = Field(j, "scaling", "model");
   const auto n = static_cast<std::size_t>(shape.inputs);
-  m.scaling.in_offset = Vector(Field(sc, "in_offset", "model.scaling"), n, "model.scaling.in_offset");
+  m.scaling.in_offset =
+      Vector(Field(sc, "in_offset", "model.scaling"), n, "model.scaling.in_offset");
   m.scaling.in_scale = Vector(Field(sc, "in_scale", "model.scaling"), n, "model.scaling.in_scale");
-  m.scaling.out_offset = Number(Field(sc, "out_offset", "model.scaling"), "model.scaling.out_offset");
+  m.scaling.out_offset =
+      Number(Field(sc, "out_offset", "model.scaling"), "model.scaling.out_offset");
   m.scaling.out_scale = Number(Field(sc, "out_scale", "model.scaling"), "model.scaling.out_scale");
   const json& joint = Field(j, "joint", "model");
   if (!joint.is_string()) throw CodecError("model.joint: expected a joint name");

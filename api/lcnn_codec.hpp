@@ -2,9 +2,8 @@
 // LCNN model files (JSON, versioned): part of the one codec. A model file is self-contained:
 // architecture, weights, input/output scaling, the joint it was trained for, provenance.
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "api/json_codec.hpp"
 #include "sim/learn/lcnn.hpp"

@@ -121,8 +121,8 @@ void RenderWorker::Unwatch(const MessageSink* sink) {
   std::shared_ptr<SessionRunner> runner;
   {
     std::lock_guard lock(mutex_);
-    const auto it =
-        std::find_if(watchers_.begin(), watchers_.end(), [&](const Watcher& w) { return w.key == sink; });
+    const auto it = std::find_if(watchers_.begin(), watchers_.end(),
+                                 [&](const Watcher& w) { return w.key == sink; });
     if (it == watchers_.end()) return;
     runner = it->runner.lock();
     watchers_.erase(it);

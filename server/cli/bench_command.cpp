@@ -11,10 +11,10 @@
 #include <thread>
 
 #include "server/cli/command.hpp"
-#include "server/cli/server_bench.hpp"
 #include "server/cli/progress.hpp"
 #include "server/cli/render_bench.hpp"
 #include "server/cli/run_record.hpp"
+#include "server/cli/server_bench.hpp"
 #include "sim/control/lcnn_controller.hpp"
 #include "sim/engine/recorder.hpp"
 #include "sim/learn/trainer.hpp"

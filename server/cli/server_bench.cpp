@@ -131,12 +131,13 @@ ClientFigures Watch(unsigned short port, const std::string& id, const ServerBenc
     ws.next_layer().connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
     ws.handshake("127.0.0.1", "/api/sessions/" + id + "/stream?telemetry_hz=" + std::to_string(hz));
     if (o.frames_fps > 0) {
-      ws.write(net::buffer(json{{"type", "frames"},
-                                {"enabled", true},
-                                {"fps", o.frames_fps},
-                                {"width", o.frame_width},
-                                {"height", o.frame_height}}
-                               .dump()));
+      ws.write(net::buffer(json{
+          {"type", "frames"},
+          {"enabled", true},
+          {"fps", o.frames_fps},
+          {"width", o.frame_width},
+          {"height",
+           o.frame_height}}.dump()));
     }
     beast::flat_buffer buffer;
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);

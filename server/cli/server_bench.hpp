@@ -12,7 +12,7 @@ struct ServerBenchOptions {
   double seconds = 10.0;       ///< measured wall time
   double frames_fps = 0.0;     ///< > 0: each client also asks for rendered frames at this rate
   int frame_width = 640, frame_height = 480;
-  bool health = true;          ///< measure GET /api/health throughput with wrk
+  bool health = true;  ///< measure GET /api/health throughput with wrk
 };
 
 /// Runs the benchmark and returns its figures: per-session simulated clock rate (sim time over

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "sim/model/progress.hpp"
 #include "sim/learn/lcnn.hpp"
+#include "sim/model/progress.hpp"
 
 namespace hexapod {
 
@@ -38,7 +38,7 @@ struct TrainConfig {
 struct TrainResult {
   LcnnModel model;                  ///< provenance filled except data_sha256 and created_by
   std::vector<double> train_curve;  ///< train MSE (N·m²) after each epoch
-  std::vector<double> test_curve;   ///< test MSE (N·m²) after each epoch (empty without test rows)
+  std::vector<double> test_curve;  ///< test MSE (N·m²) after each epoch (empty without test rows)
   double train_mse = 0.0, test_mse = 0.0;
 };
 

@@ -1,10 +1,10 @@
 #include "api/lcnn_codec.hpp"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "sim/control/lcnn_controller.hpp"
 

@@ -1,9 +1,9 @@
 #include "sim/experiments/walk_comparison.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 namespace hexapod {
 namespace {

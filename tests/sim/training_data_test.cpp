@@ -1,8 +1,8 @@
 #include "sim/engine/training_data.hpp"
 
-#include <sstream>
-
 #include <gtest/gtest.h>
+
+#include <sstream>
 
 #include "sim/control/lcnn_controller.hpp"
 
@@ -71,8 +71,8 @@ TEST(TrainingData, ATeacherLabelsTheStatesAnotherControllerVisits) {
   std::getline(in, line);
   const auto columns = TrainingDataColumns();
   const auto torque_col = [&](int joint) {
-    return std::find(columns.begin(), columns.end(), JointName(joint).replace(4, 1, "_") +
-                                                         "_torque_nm") -
+    return std::find(columns.begin(), columns.end(),
+                     JointName(joint).replace(4, 1, "_") + "_torque_nm") -
            columns.begin();
   };
   int differing = 0;
