@@ -188,6 +188,8 @@ export async function renderResult(job, log) {
   } catch (err) {
     if (token === renderToken) view.append(h('p', { class: 'error-msg', role: 'alert' }, `cannot show the result: ${err.message}`));
   }
+  // A newer render (another job clicked, or this one's finish) may have begun meanwhile.
+  if (token !== renderToken) return;
   if (job.models.length) box.append(useModelBox(job));
 }
 

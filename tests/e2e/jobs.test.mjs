@@ -33,6 +33,20 @@ async function waitJob(kind, timeoutMs = 120000) {
   }, `a finished ${kind} job`, timeoutMs, 250);
 }
 
+/** "Use this model" in the result view: the job's model goes on the session's leg1.hip1 (the
+ *  joint the model was made for, which the box proposes). */
+async function useModel(session, modelId) {
+  const box = page.locator('.use-model');
+  await until(async () => (await box.locator('select[aria-label="Session"] option').count()) > 0, 'sessions offered');
+  await box.locator('select[aria-label="Session"]').selectOption(session.id);
+  assert.equal(await box.locator('input[aria-label="Joints"]').inputValue(), 'leg1.hip1');
+  await box.locator('button').click();
+  await until(async () => {
+    const joints = (await server.api('GET', `/api/sessions/${session.id}/joints`)).joints;
+    return joints[3].controller.kind === 'lcnn' && joints[3].controller.model_id === modelId;
+  }, `leg1.hip1 runs model ${modelId}`);
+}
+
 test('a small evolve job launched from the form runs to completion with its curve drawn', async () => {
   await page.selectOption('#job-kind', 'evolve');
   await page.selectOption('#jf-optimizer', 'cmaes');
@@ -108,15 +122,7 @@ test('a robot evolution from its form: fitness curves and its model for a sessio
   assert.equal(fitness.series, 2, 'best so far and the generation mean');
   assert.equal(fitness.points, 5, 'one point per generation');
   assert.ok(result.plots.some((p) => /per joint/.test(p.title)), 'the per-joint fitness');
-  const box = page.locator('.use-model');
-  await until(async () => (await box.locator('select[aria-label="Session"] option').count()) > 0, 'sessions offered');
-  await box.locator('select[aria-label="Session"]').selectOption(session.id);
-  assert.equal(await box.locator('input[aria-label="Joints"]').inputValue(), 'leg1.hip1');
-  await box.locator('button').click();
-  await until(async () => {
-    const joints = (await server.api('GET', `/api/sessions/${session.id}/joints`)).joints;
-    return joints[3].controller.kind === 'lcnn' && joints[3].controller.model_id === job.models[0];
-  }, 'leg1.hip1 runs the evolved model');
+  await useModel(session, job.models[0]);
   await page.locator('#panel-jobs').screenshot({ path: screenshotPath('jobs-evolve-robot') });
   assert.deepEqual(problems, [], `no console errors: ${JSON.stringify(problems)}`);
 });
@@ -158,15 +164,7 @@ test('record, train from the recording, then "use this model" on a session joint
   assert.ok(scatter, 'the predicted-vs-PID scatter');
   const testRows = (await server.api('GET', `/api/jobs/${train.id}/result`)).joints['leg1.hip1'].test_rows;
   assert.equal(scatter.points, testRows);
-  const box = page.locator('.use-model');
-  await until(async () => (await box.locator('select[aria-label="Session"] option').count()) > 0, 'sessions offered');
-  await box.locator('select[aria-label="Session"]').selectOption(session.id);
-  assert.equal(await box.locator('input[aria-label="Joints"]').inputValue(), 'leg1.hip1');
-  await box.locator('button').click();
-  await until(async () => {
-    const joints = (await server.api('GET', `/api/sessions/${session.id}/joints`)).joints;
-    return joints[3].controller.kind === 'lcnn' && joints[3].controller.model_id === train.models[0];
-  }, 'leg1.hip1 runs the trained model');
+  await useModel(session, train.models[0]);
   await page.locator('#panel-jobs').screenshot({ path: screenshotPath('jobs-train') });
   assert.deepEqual(problems, [], `no console errors: ${JSON.stringify(problems)}`);
 });
