@@ -72,3 +72,16 @@ hexapod_target_defaults(hexapod_server)
 add_executable(hexapod main.cpp cli/serve_command.cpp)
 target_link_libraries(hexapod PRIVATE hexapod_cli hexapod_server)
 hexapod_target_defaults(hexapod)
+
+# `cmake --install BUILD --prefix P`: P/bin/hexapod and the dashboard in P/share/hexapod/static,
+# where an installed binary looks first (FindStaticRoot in server.cpp); docker/Dockerfile uses it.
+# static/vendor/ (uPlot, git-ignored) comes from `npm run --prefix tools/node vendor`, which
+# .ci/install-deps runs: an install without it would serve a dashboard that cannot plot.
+include(GNUInstallDirs)
+install(TARGETS hexapod RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(CODE "
+  if(NOT EXISTS \"${PROJECT_SOURCE_DIR}/static/vendor/uplot/uPlot.esm.js\")
+    message(FATAL_ERROR \"static/vendor/uplot is missing: run .ci/install-deps (or npm run --prefix tools/node vendor) first\")
+  endif()")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/static/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hexapod/static
+        PATTERN ".*" EXCLUDE)

@@ -100,3 +100,10 @@ endforeach()
 
 # DESIGN.md §8: the C++ is clang-formatted (.clang-format).
 add_test(NAME format_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format_test.sh)
+
+# The install tree: `cmake --install` into a scratch prefix serves the dashboard (uPlot
+# included) from PREFIX/share/hexapod/static, where an installed binary looks first.
+add_test(NAME install_tree
+         COMMAND ${CMAKE_COMMAND} -E env BUILD_DIR=${CMAKE_BINARY_DIR}
+                 bash ${CMAKE_CURRENT_SOURCE_DIR}/docker/install_test.sh)
+set_tests_properties(install_tree PROPERTIES TIMEOUT 300)
