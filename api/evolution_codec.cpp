@@ -462,6 +462,9 @@ EvolutionDirectoryRun RunEvolutionInDirectory(const RobotEvolutionSpec& spec,
   hooks.checkpoint = [&](const RobotEvolutionCheckpoint& cp) {
     SaveEvolutionCheckpoint(run.checkpoint, {run.spec, cp, wall()});
   };
+  const std::unique_ptr<BatchEvaluator> evaluator =
+      options.evaluator ? options.evaluator(run.spec) : nullptr;
+  hooks.evaluator = evaluator.get();
   run.result = RunRobotEvolution(run.spec, options.workers, hooks);
   run.wall_s = wall();
   if (!run.result.cancelled) {

@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -70,6 +71,9 @@ struct EvolutionDirectoryOptions {
   /// `generations` taken from the spec passed in (to extend or finish a run).
   bool resume = false;
   std::string created_by;  ///< program and version, for the model files
+  /// Where the candidates are simulated, made for the spec that runs (the checkpoint's when
+  /// resuming); empty or returning null: `workers` threads.
+  std::function<std::unique_ptr<BatchEvaluator>(const RobotEvolutionSpec&)> evaluator;
 };
 
 struct EvolutionDirectoryRun {

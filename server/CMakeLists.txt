@@ -24,7 +24,7 @@ hexapod_target_defaults(hexapod_cli_util)
 # subcommands share each kind's core with it.
 add_library(hexapod_jobs jobs/job_runner.cpp jobs/job_support.cpp jobs/simulate_job.cpp
                          jobs/limb_jobs.cpp jobs/terrain_suite_job.cpp jobs/record_job.cpp
-                         jobs/lcnn_jobs.cpp jobs/evolve_job.cpp)
+                         jobs/lcnn_jobs.cpp jobs/evolve_job.cpp jobs/remote.cpp)
 target_link_libraries(hexapod_jobs PUBLIC hexapod_cli_util hexapod_api hexapod_experiments
                                           hexapod_plot Threads::Threads)
 target_include_directories(hexapod_jobs PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -45,6 +45,12 @@ target_include_directories(hexapod_cli PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/genera
 add_dependencies(hexapod_cli hexapod_version)
 hexapod_target_defaults(hexapod_cli)
 
+# The server's MPI launch of sweep and evolve jobs (docs/cluster.md): a child process running a
+# launcher's command line; no MPI library needed.
+add_library(hexapod_mpi_launch mpi/mpi_launch.cpp)
+target_link_libraries(hexapod_mpi_launch PUBLIC hexapod_jobs)
+hexapod_target_defaults(hexapod_mpi_launch)
+
 # The server (issue 6): Beast HTTP/WebSocket, SQLite store, sessions, jobs, models.
 set(openapi_source ${CMAKE_CURRENT_BINARY_DIR}/generated/server/openapi_text.cpp)
 add_custom_command(
@@ -60,7 +66,8 @@ add_library(hexapod_server auth.cpp store.cpp http_util.cpp router.cpp websocket
                            routes_sessions.cpp routes_jobs.cpp routes_models.cpp server.cpp
                            ${openapi_source})
 target_link_libraries(hexapod_server PUBLIC hexapod_api hexapod_jobs hexapod_render Boost::headers spdlog::spdlog
-                                            SQLite::SQLite3 OpenSSL::Crypto Threads::Threads)
+                                            SQLite::SQLite3 OpenSSL::Crypto Threads::Threads
+                                            hexapod_mpi_launch)
 target_include_directories(hexapod_server PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # Beast asserts on some malformed input (notes/pitfalls.md): a client-facing build never has them.
 target_compile_definitions(hexapod_server PRIVATE NDEBUG
@@ -68,9 +75,18 @@ target_compile_definitions(hexapod_server PRIVATE NDEBUG
 add_dependencies(hexapod_server hexapod_version)
 hexapod_target_defaults(hexapod_server)
 
+# Batch items on MPI ranks (docs/cluster.md): the only code that includes mpi.h, linked into the
+# executable alone, so the libraries and test programs above never load libmpi. MPI starts only
+# when an MPI launcher started the process; the deprecated C++ bindings stay out.
+find_package(MPI REQUIRED COMPONENTS CXX)
+add_library(hexapod_mpi mpi/mpi_session.cpp)
+target_link_libraries(hexapod_mpi PUBLIC hexapod_jobs PRIVATE MPI::MPI_CXX)
+target_compile_definitions(hexapod_mpi PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+hexapod_target_defaults(hexapod_mpi)
+
 # serve lives with main: the CLI library stays below the server.
 add_executable(hexapod main.cpp cli/serve_command.cpp)
-target_link_libraries(hexapod PRIVATE hexapod_cli hexapod_server)
+target_link_libraries(hexapod PRIVATE hexapod_cli hexapod_server hexapod_mpi)
 hexapod_target_defaults(hexapod)
 
 # `cmake --install BUILD --prefix P`: P/bin/hexapod and the dashboard in P/share/hexapod/static,

@@ -316,7 +316,7 @@ void JobManager::RunOne(JobRow row) {
   bool interrupted = false;
   try {
     const json spec = json::parse(row.spec_json);
-    jobs::JobOutcome outcome = jobs::RunJob(spec, ctx);
+    jobs::JobOutcome outcome = runner_(spec, ctx);
     result = outcome.result.dump();
     for (const auto& a : outcome.artifacts) {
       std::error_code ec;

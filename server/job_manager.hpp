@@ -11,6 +11,7 @@
 
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "server/auth.hpp"
+#include "server/jobs/job_runner.hpp"
 #include "server/message_sink.hpp"
 #include "server/model_library.hpp"
 #include "server/store.hpp"
@@ -40,6 +42,12 @@ class JobManager {
   JobManager(Store& store, ModelLibrary& models, const Auth& auth, JobLimits limits);
   /// Stops like Shutdown().
   ~JobManager();
+
+  /// How a job runs: jobs::RunJob by default; the server may hand some kinds elsewhere (an MPI
+  /// launch, docs/cluster.md) with the same contract. Set before Start().
+  using Runner =
+      std::function<jobs::JobOutcome(const nlohmann::json& spec, const jobs::JobContext& ctx)>;
+  void SetRunner(Runner runner) { runner_ = std::move(runner); }
 
   /// Requeues jobs a previous server left running (see the class comment) and starts the
   /// workers. Returns the number requeued.
@@ -80,6 +88,7 @@ class JobManager {
   ModelLibrary& models_;
   const Auth& auth_;
   const JobLimits limits_;
+  Runner runner_ = jobs::RunJob;
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

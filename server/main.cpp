@@ -6,10 +6,15 @@
 
 #include "api/lcnn_codec.hpp"
 #include "server/cli/command.hpp"
+#include "server/mpi/mpi_session.hpp"
 #include "server/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace hexapod::cli;
+  // Under mpirun or srun, rank 0 runs the command and the other ranks evaluate its batch items
+  // (docs/cluster.md); otherwise MPI is never started.
+  hexapod::mpi::MpiMain mpi(argc, argv);
+  if (mpi.worker()) return mpi.RunWorker();
   CLI::App app{"Hexapod Lab: a force-controlled hexapod in simulation", "hexapod"};
   app.set_version_flag(
       "--version", std::string("hexapod ") + hexapod::kVersion + " (" + hexapod::kGitHash + ")");
@@ -35,7 +40,7 @@ int main(int argc, char** argv) {
   }
   try {
     for (const auto& c : commands) {
-      if (c.app->parsed()) return c.run();
+      if (c.app->parsed()) return mpi.Allows(c.app->get_name()) ? c.run() : kExitBadInput;
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hexapod: %s\n", e.what());

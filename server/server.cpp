@@ -10,7 +10,9 @@
 #include <thread>
 
 #include "server/app.hpp"
+#include "server/jobs/remote.hpp"
 #include "server/listener.hpp"
+#include "server/mpi/mpi_launch.hpp"
 #include "server/version.hpp"
 #include "sim/render/osmesa_renderer.hpp"
 
@@ -63,6 +65,10 @@ void ValidateConfig(const ServerConfig& c) {
   if (!c.static_dir.empty() && !std::filesystem::is_directory(c.static_dir)) {
     throw std::invalid_argument("--static: not a directory: " + c.static_dir.string());
   }
+  if (!c.mpi_hostfile.empty() && c.mpi_launch.empty()) {
+    throw std::invalid_argument("--mpi-hostfile needs --mpi-launch");
+  }
+  if (!c.mpi_launch.empty()) mpi::ValidateMpiLaunch({c.mpi_launch, c.mpi_hostfile, {}});
 }
 
 int RunServer(const ServerConfig& config) {
@@ -87,6 +93,16 @@ int RunServer(const ServerConfig& config) {
   JobManager jobs(
       store, models, app.auth,
       {config.job_workers, threads, config.max_jobs_per_student, config.max_jobs_per_teacher, 3});
+  if (!config.mpi_launch.empty()) {
+    // Jobs with batch items go to the MPI launch; the others stay in the server.
+    const mpi::MpiLaunchConfig launch{config.mpi_launch, config.mpi_hostfile, {}};
+    jobs.SetRunner([launch](const nlohmann::json& spec, const jobs::JobContext& ctx) {
+      return jobs::HasRemoteItems(spec) ? mpi::RunJobOnMpi(launch, spec, ctx)
+                                        : jobs::RunJob(spec, ctx);
+    });
+    spdlog::info("event=mpi_launch command=\"{}\" hostfile=\"{}\"", config.mpi_launch,
+                 config.mpi_hostfile.string());
+  }
   app.store = &store;
   app.models = &models;
   app.sessions = &sessions;

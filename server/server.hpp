@@ -28,6 +28,10 @@ struct ServerConfig {
   std::size_t max_header_bytes = 8 << 10;
   std::chrono::seconds read_timeout{30};
   std::filesystem::path port_file;  ///< written with the bound port once listening
+  /// Sweep and evolve-task jobs run as this MPI launch ("mpirun -np 8"; docs/cluster.md) when
+  /// set, with the host file if one is given; empty: in the server.
+  std::string mpi_launch;
+  std::filesystem::path mpi_hostfile;
 };
 
 /// Checks the config (host/tokens rule, ranges); throws std::invalid_argument naming the option.

@@ -38,7 +38,8 @@ hexapod_target_defaults(hexapod_evolve)
 # Job runners: pure functions of their spec (and seed), with progress callbacks and cancellation.
 add_library(hexapod_experiments experiments/limb_experiments.cpp experiments/terrain_suite.cpp
                                 experiments/walk_comparison.cpp experiments/function_optimization.cpp
-                                experiments/parallel.cpp experiments/robot_evolution.cpp)
+                                experiments/parallel.cpp experiments/evaluator.cpp
+                                experiments/robot_evolution.cpp)
 target_link_libraries(hexapod_experiments PUBLIC hexapod_engine hexapod_evolve Threads::Threads)
 hexapod_target_defaults(hexapod_experiments)
 

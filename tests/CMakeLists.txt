@@ -31,6 +31,7 @@ add_executable(hexapod_tests
   api/schema_test.cpp
   jobs/job_runner_test.cpp
   jobs/evolve_job_test.cpp
+  jobs/remote_test.cpp
   cli/joint_specs_test.cpp
   layering_test.cpp
   server/server_parts_test.cpp
@@ -64,6 +65,12 @@ add_test(NAME cli_jobs
          COMMAND ${CMAKE_COMMAND} -E env HEXAPOD=$<TARGET_FILE:hexapod>
                  bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/jobs_test.sh)
 set_tests_properties(cli_jobs PROPERTIES TIMEOUT 900)
+# MPI (docs/cluster.md): evolve, sweep and run on 3 ranks of OpenMPI's mpirun, on this machine,
+# against the threaded runs; a killed worker rank; refusals.
+add_test(NAME cli_mpi
+         COMMAND ${CMAKE_COMMAND} -E env HEXAPOD=$<TARGET_FILE:hexapod>
+                 bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_test.sh)
+set_tests_properties(cli_mpi PROPERTIES TIMEOUT 600)
 
 # The API description: api/openapi.yaml lints clean (Redocly CLI, installed into tools/node by
 # .ci/install-deps), and the response checker the server tests use passes its self-test.
@@ -77,7 +84,7 @@ set_tests_properties(api_openapi_lint api_openapi_check PROPERTIES TIMEOUT 120)
 
 # The server as clients use it: real HTTP and WebSocket clients (Debian's python3-requests and
 # python3-websockets) against `hexapod serve` on 127.0.0.1, responses checked against openapi.yaml.
-foreach(suite api auth persistence docs)
+foreach(suite api auth persistence docs mpi)
   add_test(NAME server_${suite}
            COMMAND ${CMAKE_COMMAND} -E env HEXAPOD=$<TARGET_FILE:hexapod>
                    PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/server PYTHONDONTWRITEBYTECODE=1

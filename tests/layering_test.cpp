@@ -1,6 +1,7 @@
 // The layering rules, checked on the source tree: sim/ is a library with no knowledge of the
 // API, the server or their dependencies; ODE stays inside sim/physics' sources; GL and the image
-// encoders inside sim/render's sources, on which the rest of sim/ does not depend.
+// encoders inside sim/render's sources, on which the rest of sim/ does not depend; MPI inside
+// server/mpi's sources.
 
 #include <gtest/gtest.h>
 
@@ -41,6 +42,8 @@ const std::vector<Rule>& Rules() {
       {"only sim/render/ sources encode images (tests may decode)",
        std::regex("(?!sim/render/.*\\.(cpp|cc)$|tests/).*"),
        std::regex("(turbojpeg\\.h|png\\.h|jpeglib\\.h)")},
+      {"only sources under server/mpi/ may include MPI (its headers expose no MPI)",
+       std::regex("(?!server/mpi/.*\\.(cpp|cc)$).*"), std::regex("(mpio?\\.h|(openmpi|mpich)/.*)")},
   };
   return rules;
 }
@@ -112,6 +115,12 @@ TEST(Layering, RulesMatchTheIntendedFiles) {
   EXPECT_TRUE(applies(4, "sim/render/image_codec.hpp", "png.h"));
   EXPECT_FALSE(applies(4, "sim/render/image_codec.cpp", "png.h"));
   EXPECT_FALSE(applies(4, "tests/render/codec_test.cpp", "turbojpeg.h"));
+  EXPECT_TRUE(applies(5, "sim/experiments/evaluator.cpp", "mpi.h"));
+  EXPECT_TRUE(applies(5, "server/jobs/remote.cpp", "mpi.h"));
+  EXPECT_TRUE(applies(5, "server/mpi/mpi_session.hpp", "mpi.h"));
+  EXPECT_TRUE(applies(5, "tests/mpi_test.cpp", "openmpi/mpi.h"));
+  EXPECT_FALSE(applies(5, "server/mpi/mpi_session.cpp", "mpi.h"));
+  EXPECT_FALSE(applies(5, "server/main.cpp", "server/mpi/mpi_session.hpp"));
 }
 
 TEST(Layering, SourceTreeFollowsTheRules) {

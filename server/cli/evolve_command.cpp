@@ -19,6 +19,7 @@
 #include "server/cli/ranges.hpp"
 #include "server/cli/run_record.hpp"
 #include "server/jobs/evolve_job.hpp"
+#include "server/jobs/remote.hpp"
 
 namespace hexapod::cli {
 namespace {
@@ -178,10 +179,14 @@ int RunRobotEvolve(const EvolveOptions& o, bool generations_given) {
     return kExitBadInput;
   }
 
-  std::printf("evolving %zu joints (%s, %s, %d generations of %.3g s, seed %llu) into %s\n",
+  // Under mpirun/srun the candidates go to the worker ranks (docs/cluster.md).
+  jobs::RemoteBackend* const remote = jobs::ActiveRemoteBackend();
+  const bool on_mpi = remote != nullptr && remote->Workers() > 0;
+  std::printf("evolving %zu joints (%s, %s, %d generations of %.3g s, seed %llu) into %s%s%s\n",
               spec.Joints().size(), std::string(EvolutionTaskName(spec.task)).c_str(),
               spec.optimizer.c_str(), spec.generations, spec.Seconds(),
-              static_cast<unsigned long long>(spec.seed), dir.c_str());
+              static_cast<unsigned long long>(spec.seed), dir.c_str(), on_mpi ? " on " : "",
+              on_mpi ? remote->Describe().c_str() : "");
   std::fflush(stdout);
   const InterruptGuard guard;
   ProgressBar bar("evolve", spec.generations, "gens");
@@ -191,6 +196,10 @@ int RunRobotEvolve(const EvolveOptions& o, bool generations_given) {
   options.cancel = &g_interrupted;
   options.resume = !o.resume.empty();
   options.created_by = BuildIdentity();
+  options.evaluator = [&](const RobotEvolutionSpec& running) {
+    return jobs::MakeEvaluator(remote, o.workers, jobs::kRobotTrialItems,
+                               [&] { return jobs::RobotTrialContext(running); });
+  };
   options.progress = [&](const EvolutionProgress& p) {
     char note[80];
     std::snprintf(note, sizeof note, "best %.4g", p.best);
@@ -210,10 +219,15 @@ int RunRobotEvolve(const EvolveOptions& o, bool generations_given) {
   }
   if (run.result.cancelled) {
     bar.Update(run.result.generations_done);
+    // Under MPI a failed worker rank ends the run this way too: say which one.
+    const std::string why = remote != nullptr && remote->Stopped()
+                                ? remote->StopReason() + "; stopped"
+                                : std::string("interrupted");
     std::fprintf(stderr,
-                 "\nhexapod evolve: interrupted after %d generations; checkpoint in %s\n"
-                 "  resume with: hexapod evolve --resume %s\n",
-                 run.result.generations_done, run.checkpoint.string().c_str(), dir.c_str());
+                 "\nhexapod evolve: %s after %d generations; checkpoint in %s\n"
+                 "  resume with: hexapod evolve --resume %s%s\n",
+                 why.c_str(), run.result.generations_done, run.checkpoint.string().c_str(),
+                 dir.c_str(), remote != nullptr ? " (under mpirun or on one machine)" : "");
     return kExitFailure;
   }
   bar.Finish();
@@ -248,6 +262,11 @@ int RunEvolve(const EvolveOptions& o) {
   try {
     if (o.problem != "rastrigin") {
       throw std::invalid_argument("--problem: expected rastrigin (or --task stand|walk)");
+    }
+    if (jobs::ActiveRemoteBackend() != nullptr) {
+      throw std::invalid_argument(
+          "--problem rastrigin does not run under MPI (its seeds run on threads): start it "
+          "without mpirun or srun; --task runs under MPI");
     }
     spec.dims = o.dims;
     spec.a = o.a;

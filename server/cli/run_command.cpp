@@ -1,6 +1,8 @@
 // `hexapod run SPEC.json --out DIR`: any job spec (docs/jobs.md), offline, through the same
 // RunJob() as the server's jobs: the same result and artifacts.
 
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -8,12 +10,14 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "api/json_codec.hpp"
 #include "api/schema.hpp"
 #include "server/cli/command.hpp"
 #include "server/cli/progress.hpp"
 #include "server/jobs/job_runner.hpp"
+#include "server/jobs/remote.hpp"
 #include "sim/experiments/parallel.hpp"
 
 namespace hexapod::cli {
@@ -27,6 +31,8 @@ struct RunOptions {
   std::string out;
   int workers = 0;
   bool resume = false;
+  bool progress_json = false;
+  bool stdin_cancel = false;
 };
 
 // Ctrl-C asks the job to stop at its next check; a second Ctrl-C ends the process at once.
@@ -137,6 +143,17 @@ int RunRun(const RunOptions& o) {
     return kExitBadInput;
   }
 
+  // Under mpirun/srun only the kinds with batch items run: the others would leave the worker
+  // ranks idle (docs/cluster.md).
+  jobs::RemoteBackend* const remote = jobs::ActiveRemoteBackend();
+  if (remote != nullptr && !jobs::HasRemoteItems(spec)) {
+    std::fprintf(stderr,
+                 "hexapod run: %s: a %s job does not run under MPI (sweep and evolve with a task "
+                 "do); start it without mpirun or srun\n",
+                 o.spec.c_str(), spec["kind"].get<std::string>().c_str());
+    return kExitBadInput;
+  }
+
   const fs::path out(o.out);
   std::error_code ec;
   const bool created = !fs::exists(out, ec);
@@ -153,14 +170,42 @@ int RunRun(const RunOptions& o) {
   ctx.resume = o.resume;
   ctx.resolve = resolve;
   ctx.cancel = &cancel_requested;
+  ctx.remote = remote;
   ProgressBar bar("run " + kind, 1.0, "");
   ctx.progress = [&](double fraction, std::string_view message) {
+    if (o.progress_json) {
+      // One JSON line per update, for a parent process (the server's MPI launch) to forward.
+      std::printf("%s\n", json{{"progress", fraction}, {"message", message}}.dump().c_str());
+      std::fflush(stdout);
+      return;
+    }
     bar.Update(fraction, std::string(message));
   };
-  std::fprintf(stderr, "running the %s job on %d worker%s -> %s\n", kind.c_str(), ctx.workers,
-               ctx.workers == 1 ? "" : "s", o.out.c_str());
+  const bool on_mpi = remote != nullptr && remote->Workers() > 0;
+  const std::string where =
+      on_mpi ? remote->Describe()
+             : std::to_string(ctx.workers) + (ctx.workers == 1 ? " worker" : " workers");
+  std::fprintf(stderr, "running the %s job on %s -> %s\n", kind.c_str(), where.c_str(),
+               o.out.c_str());
 
   cancel_requested = false;
+  if (o.stdin_cancel) {
+    // A parent process (the server's MPI launch) cancels by writing "cancel" on stdin; under
+    // mpirun, stdin reaches rank 0 only. The end of stdin is not a cancel: mpirun closes it when
+    // it aborts a run, and a worker's failure must be reported as such.
+    std::thread([] {
+      char buf[256];
+      std::string seen;
+      for (ssize_t n; (n = ::read(STDIN_FILENO, buf, sizeof buf)) > 0;) {
+        seen.append(buf, static_cast<std::size_t>(n));
+        if (seen.find("cancel") != std::string::npos) {
+          cancel_requested = true;
+          return;
+        }
+        if (seen.size() > 64) seen = seen.substr(seen.size() - 8);  // "cancel" across reads
+      }
+    }).detach();
+  }
   const auto previous = std::signal(SIGINT, OnRunInterrupt);
   struct RestoreSignal {
     decltype(previous) handler;
@@ -172,6 +217,14 @@ int RunRun(const RunOptions& o) {
     outcome = jobs::RunJob(spec, ctx);
   } catch (const jobs::JobCancelled&) {
     bar.Finish();
+    if (remote != nullptr && remote->Stopped()) {
+      // A failed worker rank (or the launcher's stop): the checkpoint, if the kind has one, is
+      // written; --resume continues it, under MPI or not.
+      std::fprintf(stderr, "hexapod run: %s; what was written is in %s%s\n",
+                   remote->StopReason().c_str(), o.out.c_str(),
+                   fs::exists(out / "checkpoint.json") ? " (resume with --resume)" : "");
+      return kExitFailure;
+    }
     std::fprintf(stderr, "hexapod run: cancelled; what was written is in %s\n", o.out.c_str());
     return kExitFailure;
   } catch (const std::invalid_argument& e) {
@@ -212,6 +265,10 @@ Command AddRunCommand(CLI::App& root) {
       ->check(CLI::Range(0, 256));
   app->add_flag("--resume", o->resume,
                 "Continue from the checkpoint in --out (jobs that have one)");
+  app->add_flag("--stdin-cancel", o->stdin_cancel,
+                "Cancel (as Ctrl-C) when stdin says \"cancel\": for a parent process");
+  app->add_flag("--progress-json", o->progress_json,
+                "Progress as JSON lines on stdout ({\"progress\": 0..1, \"message\": ...})");
   return {app, [o] { return RunRun(*o); }};
 }
 

@@ -52,6 +52,10 @@ Command AddServeCommand(CLI::App& root) {
       ->capture_default_str()
       ->check(CLI::Range(0.05, 100000.0));
   app->add_option("--port-file", *port_file, "Write the bound port here once listening");
+  app->add_option("--mpi-launch", c->mpi_launch,
+                  "Run sweep and evolve (task) jobs as this MPI launch, e.g. \"mpirun -np 8\" "
+                  "(docs/cluster.md)");
+  app->add_option("--mpi-hostfile", c->mpi_hostfile, "Host file for --mpi-launch (--hostfile)");
   return {app, [=] {
             c->port = static_cast<unsigned short>(*port);
             c->data_dir = *data;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "server/cli/command.hpp"
 #include "server/cli/output_file.hpp"
@@ -11,6 +12,7 @@
 #include "server/cli/progress.hpp"
 #include "server/cli/ranges.hpp"
 #include "server/jobs/limb_jobs.hpp"
+#include "server/jobs/remote.hpp"
 #include "sim/experiments/limb_experiments.hpp"
 
 namespace hexapod::cli {
@@ -44,16 +46,27 @@ int RunSweep(const SweepOptions& o) {
   }
 
   const std::size_t pairs = spec.kp.Values().size() * spec.ki.Values().size();
-  const int workers = ResolveWorkers(o.workers);
-  std::fprintf(stderr, "sweeping %zu (Kp, Ki) pairs, %g s each, on %d worker%s\n", pairs, o.seconds,
-               workers, workers == 1 ? "" : "s");
+  // Under mpirun/srun the pairs go to the worker ranks (docs/cluster.md).
+  jobs::RemoteBackend* const remote = jobs::ActiveRemoteBackend();
+  const bool on_mpi = remote != nullptr && remote->Workers() > 0;
+  const int workers = on_mpi ? remote->Workers() : ResolveWorkers(o.workers);
+  const std::string where = on_mpi
+                                ? remote->Describe()
+                                : std::to_string(workers) + (workers == 1 ? " worker" : " workers");
+  std::fprintf(stderr, "sweeping %zu (Kp, Ki) pairs, %g s each, on %s\n", pairs, o.seconds,
+               where.c_str());
   ProgressBar bar("sweep", static_cast<double>(pairs), "pairs");
   const auto t0 = std::chrono::steady_clock::now();
-  const auto rows = RunGainSweep(
-      spec, workers, [&](std::size_t done, std::size_t) { bar.Update(static_cast<double>(done)); });
+  const auto evaluator = jobs::MakeEvaluator(remote, workers, jobs::kGainSweepItems,
+                                             [&] { return jobs::GainSweepContext(spec); });
+  const auto rows = RunGainSweep(spec, *evaluator, [&](std::size_t done, std::size_t) {
+    bar.Update(static_cast<double>(done));
+  });
   bar.Finish();
   if (rows.empty()) {
-    std::fprintf(stderr, "hexapod sweep: cancelled\n");
+    std::fprintf(
+        stderr, "hexapod sweep: %s\n",
+        remote != nullptr && remote->Stopped() ? remote->StopReason().c_str() : "cancelled");
     return kExitFailure;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -63,8 +76,8 @@ int RunSweep(const SweepOptions& o) {
   const GainSweepRow* best = &jobs::BestSweepRow(rows);
   const auto diverged =
       std::count_if(rows.begin(), rows.end(), [](const auto& r) { return r.diverged; });
-  std::printf("%zu pairs in %.1f s (%.0f pairs/s, %d workers) -> %s\n", rows.size(), wall,
-              static_cast<double>(rows.size()) / wall, workers, o.out.c_str());
+  std::printf("%zu pairs in %.1f s (%.0f pairs/s, %s) -> %s\n", rows.size(), wall,
+              static_cast<double>(rows.size()) / wall, where.c_str(), o.out.c_str());
   std::printf("lowest sum of e^2: %.4g rad^2 at Kp %g, Ki %g", best->sum_sq_error, best->kp,
               best->ki);
   if (best->time_to_target_s)

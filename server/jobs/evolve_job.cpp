@@ -15,6 +15,7 @@
 #include "api/lcnn_codec.hpp"
 #include "server/cli/run_record.hpp"
 #include "server/jobs/kinds.hpp"
+#include "server/jobs/remote.hpp"
 #include "server/plot/plot.hpp"
 
 namespace hexapod::jobs {
@@ -302,6 +303,10 @@ json RunTask(const json& spec, JobRun& run) {
   options.cancel = ctx.cancel;
   options.resume = resume;
   options.created_by = cli::BuildIdentity();
+  options.evaluator = [&](const RobotEvolutionSpec& running) {  // on MPI ranks, if any
+    return MakeEvaluator(ctx.remote, run.workers(), kRobotTrialItems,
+                         [&] { return RobotTrialContext(running); });
+  };
   options.progress = [&](const EvolutionProgress& p) {
     char message[120];
     std::snprintf(message, sizeof message, "generation %d/%d, best %.4g", p.generation,

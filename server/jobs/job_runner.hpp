@@ -16,6 +16,8 @@
 
 namespace hexapod::jobs {
 
+class RemoteBackend;  // server/jobs/remote.hpp
+
 /// The job kinds (the spec's "kind"): simulate, sweep, step_response, terrain_suite, record,
 /// train, study, evolve.
 std::vector<std::string> JobKinds();
@@ -45,6 +47,9 @@ struct JobContext {
   std::function<std::filesystem::path(std::string_view ref, std::string_view what)> resolve;
   /// Continue from the checkpoint in out_dir when one is there (jobs that checkpoint: evolve).
   bool resume = false;
+  /// Worker processes for the job's batch items (evolve's candidates, sweep's pairs), e.g. the
+  /// MPI ranks of `mpirun hexapod run`; null (or no workers): `workers` threads here.
+  RemoteBackend* remote = nullptr;
 };
 
 /// What a finished job produced.

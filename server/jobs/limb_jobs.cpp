@@ -10,6 +10,7 @@
 #include "api/experiments_codec.hpp"
 #include "server/cli/run_record.hpp"
 #include "server/jobs/kinds.hpp"
+#include "server/jobs/remote.hpp"
 #include "server/plot/plot.hpp"
 
 namespace hexapod::jobs {
@@ -110,7 +111,9 @@ void CheckSweepJob(const json& spec, const Resolver&) { SweepSpecFromJson(spec);
 
 json RunSweepJob(const json& spec, JobRun& run) {
   const GainSweepSpec s = SweepSpecFromJson(spec);
-  const auto rows = RunGainSweep(s, run.workers(), CountProgress(run, "pairs"), run.ctx().cancel);
+  const auto evaluator = MakeEvaluator(run.ctx().remote, run.workers(), kGainSweepItems,
+                                       [&] { return GainSweepContext(s); });
+  const auto rows = RunGainSweep(s, *evaluator, CountProgress(run, "pairs"), run.ctx().cancel);
   run.CheckCancel();
   if (rows.empty()) throw JobCancelled();
   run.WriteArtifact("sweep.csv", "text/csv", "data", SweepCsv(rows));

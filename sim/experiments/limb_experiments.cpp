@@ -1,6 +1,7 @@
 #include "sim/experiments/limb_experiments.hpp"
 
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -90,27 +91,61 @@ std::vector<double> GridAxis::Values() const {
   return v;
 }
 
+ItemFn GainSweepItem(const GainSweepSpec& spec) {
+  spec.run.Validate();
+  const auto kps = std::make_shared<const std::vector<double>>(spec.kp.Values());
+  const auto kis = std::make_shared<const std::vector<double>>(spec.ki.Values());
+  for (double v : *kps) PidGains{v, 0.0, 0.0, {}, {}}.Validate("--kp");
+  for (double v : *kis) PidGains{0.0, v, 0.0, {}, {}}.Validate("--ki");
+  return [run = spec.run, kps, kis](std::size_t index, const ItemData&) {
+    if (index >= kps->size() * kis->size()) {
+      throw std::invalid_argument("sweep: no pair " + std::to_string(index));
+    }
+    LimbRunSpec r = run;
+    r.gains.kp = (*kps)[index / kis->size()];
+    r.gains.ki = (*kis)[index % kis->size()];
+    const StepResponseSummary s = RunStepResponse(r, false).summary;
+    return EncodeSweepRow(
+        {r.gains.kp, r.gains.ki, r.gains.kd, s.sum_sq_error, s.time_to_target_s, s.diverged});
+  };
+}
+
+ItemData EncodeSweepRow(const GainSweepRow& row) {
+  return {row.kp,
+          row.ki,
+          row.kd,
+          row.sum_sq_error,
+          row.time_to_target_s.has_value() ? 1.0 : 0.0,
+          row.time_to_target_s.value_or(0.0),
+          row.diverged ? 1.0 : 0.0};
+}
+
+GainSweepRow DecodeSweepRow(const ItemData& v) {
+  if (v.size() != kSweepRowNumbers) {
+    throw std::invalid_argument("sweep row: expected " + std::to_string(kSweepRowNumbers) +
+                                " numbers, got " + std::to_string(v.size()));
+  }
+  GainSweepRow row{v[0], v[1], v[2], v[3], std::nullopt, v[6] != 0.0};
+  if (v[4] != 0.0) row.time_to_target_s = v[5];
+  return row;
+}
+
+std::vector<GainSweepRow> RunGainSweep(const GainSweepSpec& spec, BatchEvaluator& evaluator,
+                                       const ProgressFn& progress, const CancelToken* cancel) {
+  const ItemFn item = GainSweepItem(spec);
+  const std::size_t count = spec.kp.Values().size() * spec.ki.Values().size();
+  std::vector<ItemData> results;
+  std::vector<GainSweepRow> rows;
+  if (!evaluator.Evaluate(count, {}, item, results, progress, cancel)) return rows;
+  rows.reserve(count);
+  for (const ItemData& r : results) rows.push_back(DecodeSweepRow(r));
+  return rows;
+}
+
 std::vector<GainSweepRow> RunGainSweep(const GainSweepSpec& spec, int workers,
                                        const ProgressFn& progress, const CancelToken* cancel) {
-  spec.run.Validate();
-  const std::vector<double> kps = spec.kp.Values();
-  const std::vector<double> kis = spec.ki.Values();
-  for (double v : kps) PidGains{v, 0.0, 0.0, {}, {}}.Validate("--kp");
-  for (double v : kis) PidGains{0.0, v, 0.0, {}, {}}.Validate("--ki");
-  std::vector<GainSweepRow> rows(kps.size() * kis.size());
-  const bool complete = ParallelFor(
-      rows.size(), workers,
-      [&](std::size_t index) {
-        LimbRunSpec run = spec.run;
-        run.gains.kp = kps[index / kis.size()];
-        run.gains.ki = kis[index % kis.size()];
-        const StepResponseSummary s = RunStepResponse(run, false).summary;
-        rows[index] = {run.gains.kp,   run.gains.ki,       run.gains.kd,
-                       s.sum_sq_error, s.time_to_target_s, s.diverged};
-      },
-      progress, cancel);
-  if (!complete) rows.clear();
-  return rows;
+  ThreadEvaluator threads(workers);
+  return RunGainSweep(spec, threads, progress, cancel);
 }
 
 }  // namespace hexapod

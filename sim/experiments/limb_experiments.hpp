@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sim/control/pid.hpp"
+#include "sim/experiments/evaluator.hpp"
 #include "sim/experiments/parallel.hpp"
 #include "sim/physics/limb_rig.hpp"
 
@@ -73,5 +74,19 @@ struct GainSweepRow {
 std::vector<GainSweepRow> RunGainSweep(const GainSweepSpec& spec, int workers,
                                        const ProgressFn& progress = {},
                                        const CancelToken* cancel = nullptr);
+/// The same sweep with its pairs evaluated by `evaluator` (a remote one runs GainSweepItem of
+/// this spec): the same rows. Returns an empty vector when stopped before the end.
+std::vector<GainSweepRow> RunGainSweep(const GainSweepSpec& spec, BatchEvaluator& evaluator,
+                                       const ProgressFn& progress = {},
+                                       const CancelToken* cancel = nullptr);
+
+/// One pair of the sweep as a batch item: no input, index = row, result EncodeSweepRow of its
+/// row. Validates the spec (throws std::invalid_argument).
+ItemFn GainSweepItem(const GainSweepSpec& spec);
+/// A row as numbers (kSweepRowNumbers of them) and back, bit for bit. DecodeSweepRow throws
+/// std::invalid_argument for a vector of another size.
+inline constexpr std::size_t kSweepRowNumbers = 7;
+ItemData EncodeSweepRow(const GainSweepRow& row);
+GainSweepRow DecodeSweepRow(const ItemData& numbers);
 
 }  // namespace hexapod

@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <stdexcept>
 
 #include "sim/control/lcnn_controller.hpp"
 #include "sim/evolve/fitness.hpp"
-#include "sim/experiments/parallel.hpp"
 
 namespace hexapod {
 namespace {
@@ -76,13 +76,14 @@ Setup MakeSetup(const RobotEvolutionSpec& spec) {
   return s;
 }
 
-// The evolved joints' networks for one candidate (weights concatenated, column-major each).
-std::vector<LcnnModel> ModelsOf(const Setup& setup, const Eigen::VectorXd& candidate) {
+// The evolved joints' networks for one candidate (setup.total weights, concatenated,
+// column-major each).
+std::vector<LcnnModel> ModelsOf(const Setup& setup, const double* candidate) {
   std::vector<LcnnModel> models = setup.base;
   Eigen::Index at = 0;
   for (LcnnModel& m : models) {
     Eigen::MatrixXd& p = m.net.params();
-    p = Eigen::Map<const Eigen::MatrixXd>(candidate.data() + at, p.rows(), p.cols());
+    p = Eigen::Map<const Eigen::MatrixXd>(candidate + at, p.rows(), p.cols());
     at += p.size();
   }
   return models;
@@ -149,6 +150,17 @@ RobotTrial Simulate(const RobotEvolutionSpec& spec, const std::vector<int>& join
   }
   trial.sub_fitness = sub.Values();
   return trial;
+}
+
+// The batch item of one candidate; `spec` and `setup` must outlive it.
+ItemFn TrialItem(const RobotEvolutionSpec& spec, const Setup& setup) {
+  return [&spec, &setup](std::size_t, const ItemData& weights) {
+    if (weights.size() != static_cast<std::size_t>(setup.total)) {
+      throw std::invalid_argument("candidate: expected " + std::to_string(setup.total) +
+                                  " weights, got " + std::to_string(weights.size()));
+    }
+    return EncodeTrial(Simulate(spec, setup.joints, ModelsOf(setup, weights.data())));
+  };
 }
 
 bool Reached(const RobotEvolutionSpec& spec, const RobotTrial& trial, const RobotScore& score,
@@ -292,6 +304,49 @@ LcnnModel RandomLcnnModel(const LcnnShape& shape, int joint, std::uint64_t seed)
   return m;
 }
 
+ItemFn RobotTrialItem(const RobotEvolutionSpec& spec) {
+  spec.Validate();
+  // The item owns its spec and setup: it outlives this call, on other threads or processes.
+  struct Owned {
+    RobotEvolutionSpec spec;
+    Setup setup;
+    ItemFn item;
+  };
+  auto owned = std::make_shared<Owned>();
+  owned->spec = spec;
+  owned->setup = MakeSetup(owned->spec);
+  owned->item = TrialItem(owned->spec, owned->setup);
+  return
+      [owned](std::size_t index, const ItemData& weights) { return owned->item(index, weights); };
+}
+
+ItemData EncodeTrial(const RobotTrial& trial) {
+  ItemData v;
+  v.reserve(kRobotTrialNumbers);
+  v.push_back(trial.diverged ? 1.0 : 0.0);
+  v.push_back(trial.fell ? 1.0 : 0.0);
+  v.push_back(trial.distance_m);
+  v.push_back(trial.seconds_run);
+  v.insert(v.end(), trial.error_deg.begin(), trial.error_deg.end());
+  v.insert(v.end(), trial.sub_fitness.begin(), trial.sub_fitness.end());
+  return v;
+}
+
+RobotTrial DecodeTrial(const ItemData& v) {
+  if (v.size() != kRobotTrialNumbers) {
+    throw std::invalid_argument("trial: expected " + std::to_string(kRobotTrialNumbers) +
+                                " numbers, got " + std::to_string(v.size()));
+  }
+  RobotTrial trial;
+  trial.diverged = v[0] != 0.0;
+  trial.fell = v[1] != 0.0;
+  trial.distance_m = v[2];
+  trial.seconds_run = v[3];
+  std::copy_n(v.begin() + 4, kJointCount, trial.error_deg.begin());
+  std::copy_n(v.begin() + 4 + kJointCount, kJointCount, trial.sub_fitness.begin());
+  return trial;
+}
+
 RobotTrial RunRobotTrial(const RobotEvolutionSpec& spec, const std::vector<LcnnModel>& models) {
   return Simulate(spec, spec.Joints(), models);
 }
@@ -357,6 +412,10 @@ RobotEvolutionResult RunRobotEvolution(const RobotEvolutionSpec& spec, int worke
   };
   const auto cancelled = [&] { return hooks.cancel != nullptr && hooks.cancel->load(); };
 
+  ThreadEvaluator threads(workers);
+  BatchEvaluator& evaluator = hooks.evaluator != nullptr ? *hooks.evaluator : threads;
+  const ItemFn trial_item = TrialItem(spec, setup);
+
   bool sent = hooks.resume != nullptr;  // the latest state has gone to the checkpoint hook
   while (state.generation < spec.generations && !(spec.stop_at_target && reached())) {
     if (cancelled()) {
@@ -365,16 +424,19 @@ RobotEvolutionResult RunRobotEvolution(const RobotEvolutionSpec& spec, int worke
     }
     // 1. Ask, and simulate every candidate (in parallel; each result lands in its own slot).
     const std::vector<Eigen::VectorXd> candidates = optimizer->Ask();
-    std::vector<RobotTrial> trials(candidates.size());
-    const bool complete = ParallelFor(
-        candidates.size(), workers,
-        [&](std::size_t k) { trials[k] = Simulate(spec, joints, ModelsOf(setup, candidates[k])); },
-        {}, hooks.cancel);
+    std::vector<ItemData> inputs;
+    inputs.reserve(candidates.size());
+    for (const Eigen::VectorXd& c : candidates) inputs.emplace_back(c.data(), c.data() + c.size());
+    std::vector<ItemData> outputs;
+    const bool complete =
+        evaluator.Evaluate(candidates.size(), inputs, trial_item, outputs, {}, hooks.cancel);
     if (!complete) {
       // Drop the half-done round: the checkpoint is the state before its Ask().
       result.cancelled = true;
       break;
     }
+    std::vector<RobotTrial> trials;
+    for (const ItemData& o : outputs) trials.push_back(DecodeTrial(o));
     // 2. Score and tell, in candidate order.
     std::vector<RobotScore> scores;
     std::vector<double> global;
@@ -428,7 +490,7 @@ RobotEvolutionResult RunRobotEvolution(const RobotEvolutionSpec& spec, int worke
   result.best_score = state.best_score;
   result.reached = reached();
   if (state.best_genotype.size() == setup.total) {
-    result.models = ModelsOf(setup, state.best_genotype);
+    result.models = ModelsOf(setup, state.best_genotype.data());
     for (LcnnModel& m : result.models) {
       const std::string data = m.provenance.data_sha256;  // the start's training data
       m.provenance = LcnnProvenance{};

@@ -16,6 +16,7 @@
 #include "sim/engine/simulation.hpp"
 #include "sim/evolve/optimizer.hpp"
 #include "sim/evolve/study_ga.hpp"
+#include "sim/experiments/evaluator.hpp"
 #include "sim/learn/lcnn.hpp"
 #include "sim/model/progress.hpp"
 
@@ -153,13 +154,27 @@ struct RobotEvolutionHooks {
   std::function<void(const RobotEvolutionCheckpoint&)> checkpoint;
   /// Continue from here instead of starting afresh (the spec must be the one it was made with).
   const RobotEvolutionCheckpoint* resume = nullptr;
+  /// Where the candidates are simulated; null: a ThreadEvaluator on `workers` threads. A remote
+  /// evaluator must run RobotTrialItem of this same spec.
+  BatchEvaluator* evaluator = nullptr;
 };
 
 /// Runs the evolution. The candidates of a round are simulated in parallel on `workers` threads
-/// (0: one per core), one Simulation per worker at a time; the result does not depend on the
-/// worker count. Throws std::invalid_argument for a bad spec or checkpoint.
+/// (0: one per core), one Simulation per worker at a time, or by hooks.evaluator; the result
+/// depends on neither. Throws std::invalid_argument for a bad spec or checkpoint.
 RobotEvolutionResult RunRobotEvolution(const RobotEvolutionSpec& spec, int workers,
                                        const RobotEvolutionHooks& hooks = {});
+
+/// One candidate's evaluation as a batch item, exactly what RunRobotEvolution evaluates: the
+/// input is the candidate's weights (every evolved joint's matrix, column-major, concatenated in
+/// joint order, as the optimisers see them), the result EncodeTrial of its simulated trial. A
+/// remote evaluator builds it from the same spec in each of its processes. Validates the spec.
+ItemFn RobotTrialItem(const RobotEvolutionSpec& spec);
+/// A trial as numbers (kRobotTrialNumbers of them) and back, bit for bit. DecodeTrial throws
+/// std::invalid_argument for a vector of another size.
+inline constexpr std::size_t kRobotTrialNumbers = 4 + 2 * kJointCount;
+ItemData EncodeTrial(const RobotTrial& trial);
+RobotTrial DecodeTrial(const ItemData& numbers);
 
 /// Simulates one robot with `models` on spec.Joints() (same order) and measures it.
 RobotTrial RunRobotTrial(const RobotEvolutionSpec& spec, const std::vector<LcnnModel>& models);
