@@ -3,6 +3,7 @@
 #   check NAME COMMAND...  COMMAND must succeed, or the test stops naming NAME (with the last
 #                          run's stdout and stderr);
 #   run ARGS...            hexapod ARGS, stdout in out.txt, stderr in err.txt, exit code in $rc;
+#   run_cmd CMD ARGS...    the same for any command (e.g. mpirun … hexapod …);
 #   rows FILE              a CSV's rows, header excluded;
 #   finish                 the summary line, last.
 # HEXAPOD names the binary (absolute once sourced).
@@ -28,9 +29,10 @@ check() {
   shift
   if "$@"; then passed=$((passed + 1)); else fail "$name"; fi
 }
-run() {
+run_cmd() {
   rc=0
-  "$HEXAPOD" "$@" >out.txt 2>err.txt || rc=$?
+  "$@" >out.txt 2>err.txt || rc=$?
 }
+run() { run_cmd "$HEXAPOD" "$@"; }
 rows() { echo $(($(wc -l <"$1") - 1)); }
 finish() { echo "$passed passed, 0 failed"; }

@@ -7,32 +7,9 @@
 # Usage: HEXAPOD=path/to/hexapod bash tests/cli/mpi_test.sh
 set -euo pipefail
 
-: "${HEXAPOD:?set HEXAPOD to the hexapod binary}"
-HEXAPOD=$(realpath "$HEXAPOD")
+. "$(dirname "$0")/lib.sh"
 command -v mpirun >/dev/null || { echo "FAIL: mpirun not found (apt-get install openmpi-bin)"; exit 1; }
 MPIRUN=(mpirun --allow-run-as-root --oversubscribe)
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-cd "$tmp"
-
-passed=0
-fail() {
-  echo "FAIL: $*" >&2
-  for f in out.txt err.txt; do
-    if [[ -s $f ]]; then sed "s/^/  $f: /" "$f" | tail -40 >&2; fi
-  done
-  echo "$passed passed, 1 failed"
-  exit 1
-}
-check() {
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else fail "$name"; fi
-}
-run() {
-  rc=0
-  "$@" >out.txt 2>err.txt || rc=$?
-}
 
 # same_json A B: equal JSON documents but for their top-level wall_s (and result.json's timing).
 same_json() {
@@ -61,13 +38,13 @@ evo=(evolve --task stand --optimizer cmaes --joints leg1.hip1,leg2.knee --genera
      --seconds 1 --seed 3 --checkpoint-every 1 --no-stop)
 
 # --- the same evolution threaded, on 3 ranks and on 1 rank -------------------------------------
-run "$HEXAPOD" "${evo[@]}" --workers 2 --out threads
+run "${evo[@]}" --workers 2 --out threads
 check "threaded evolution runs" test "$rc" -eq 0
-run "${MPIRUN[@]}" -np 3 "$HEXAPOD" "${evo[@]}" --out mpi3
+run_cmd "${MPIRUN[@]}" -np 3 "$HEXAPOD" "${evo[@]}" --out mpi3
 check "evolution on 3 ranks runs" test "$rc" -eq 0
 check "it says where the candidates ran" grep -q "on 2 MPI worker ranks" out.txt
 check "3 ranks write the threaded run's outputs" same_run threads mpi3
-run "${MPIRUN[@]}" -np 1 "$HEXAPOD" "${evo[@]}" --workers 2 --out mpi1
+run_cmd "${MPIRUN[@]}" -np 1 "$HEXAPOD" "${evo[@]}" --workers 2 --out mpi1
 check "evolution on 1 rank (its threads) runs" test "$rc" -eq 0
 check "1 rank writes the threaded run's outputs" same_run threads mpi1
 
@@ -93,15 +70,15 @@ done_at=$(generation killed/checkpoint.json)
 check "the checkpoint is of a generation before the end" test "$done_at" -ge 2 -a "$done_at" -lt 12
 check "no rank is left running" eval "! alive $rank0 && ! alive $rank2"
 check "no outputs of the unfinished run" test ! -e killed/summary.json
-run "$HEXAPOD" evolve --resume killed --workers 2
+run evolve --resume killed --workers 2
 check "a threaded --resume finishes it" test "$rc" -eq 0
 check "resumed, it ends where the uninterrupted run ends" same_run threads killed
 
 # --- the gain sweep ------------------------------------------------------------------------------
 sweep=(sweep --kp 0.5:10:0.5 --ki 0.5:10:0.5 --seconds 3)
-run "$HEXAPOD" "${sweep[@]}" --workers 2 --out threads.csv --picture threads.png
+run "${sweep[@]}" --workers 2 --out threads.csv --picture threads.png
 check "threaded sweep runs" test "$rc" -eq 0
-run "${MPIRUN[@]}" -np 3 "$HEXAPOD" "${sweep[@]}" --out mpi3.csv --picture mpi3.png
+run_cmd "${MPIRUN[@]}" -np 3 "$HEXAPOD" "${sweep[@]}" --out mpi3.csv --picture mpi3.png
 check "sweep on 3 ranks runs" test "$rc" -eq 0
 check "the sweep says where the pairs ran" grep -q "on 2 MPI worker ranks" err.txt
 check "the sweep CSV is byte-identical" cmp threads.csv mpi3.csv
@@ -121,9 +98,9 @@ cat >simulate.json <<'JSON'
 {"kind": "simulate", "seconds": 1}
 JSON
 for kind in evolve sweep; do
-  run "$HEXAPOD" run $kind.json --out run-$kind-threads --workers 2
+  run run $kind.json --out run-$kind-threads --workers 2
   check "threaded run of $kind.json" test "$rc" -eq 0
-  run "${MPIRUN[@]}" -np 3 "$HEXAPOD" run $kind.json --out run-$kind-mpi
+  run_cmd "${MPIRUN[@]}" -np 3 "$HEXAPOD" run $kind.json --out run-$kind-mpi
   check "run of $kind.json on 3 ranks" test "$rc" -eq 0
   check "$kind job: the same result.json but for timing" \
     same_json run-$kind-threads/result.json run-$kind-mpi/result.json
@@ -163,25 +140,25 @@ spec = json.load(open("long.json"))
 spec["generations"] = int(sys.argv[1])
 json.dump(spec, open("short.json", "w"))
 PY
-run "$HEXAPOD" run short.json --out run-cancel --resume --workers 2
+run run short.json --out run-cancel --resume --workers 2
 check "a threaded --resume finishes the cancelled job" test "$rc" -eq 0
-run "$HEXAPOD" run short.json --out run-short --workers 2
+run run short.json --out run-short --workers 2
 check "as the uninterrupted job ends" cmp run-cancel/history.csv run-short/history.csv
 
 # --- what does not run under MPI -----------------------------------------------------------------
-run "${MPIRUN[@]}" -np 2 "$HEXAPOD" simulate --seconds 1
+run_cmd "${MPIRUN[@]}" -np 2 "$HEXAPOD" simulate --seconds 1
 check "simulate under MPI is refused (exit 2)" test "$rc" -eq 2
 check "with a reason" grep -q "hexapod simulate: does not run under MPI" err.txt
-run "${MPIRUN[@]}" -np 2 "$HEXAPOD" evolve --problem rastrigin --generations 5 --seeds 1-2
+run_cmd "${MPIRUN[@]}" -np 2 "$HEXAPOD" evolve --problem rastrigin --generations 5 --seeds 1-2
 check "Rastrigin studies under MPI are refused (exit 2)" test "$rc" -eq 2
 check "naming --problem" grep -q "rastrigin does not run under MPI" err.txt
-run "${MPIRUN[@]}" -np 2 "$HEXAPOD" run simulate.json --out run-simulate
+run_cmd "${MPIRUN[@]}" -np 2 "$HEXAPOD" run simulate.json --out run-simulate
 check "a simulate job under MPI is refused (exit 2)" test "$rc" -eq 2
 check "naming the kind" grep -q "a simulate job does not run under MPI" err.txt
 check "and writes nothing" test ! -e run-simulate
-run "${MPIRUN[@]}" -np 2 "$HEXAPOD" evolve --task stand --generations 0 --out bad
+run_cmd "${MPIRUN[@]}" -np 2 "$HEXAPOD" evolve --task stand --generations 0 --out bad
 check "bad input under MPI exits 2" test "$rc" -eq 2
-run "$HEXAPOD" --version
+run --version
 check "without mpirun the binary starts as before" test "$rc" -eq 0
 
-echo "$passed passed"
+finish
