@@ -160,8 +160,9 @@ test('record, train from the recording, then "use this model" on a session joint
     return r.job === train.id && r.plots.some((p) => /training curve/.test(p.title) && p.points > 10);
   }, 'the training curve');
   // The predicted-vs-PID scatter: one point per test row (the predictions artifact).
-  const scatter = (await page.evaluate(() => window.hexapodLab.result())).plots.find((p) => /predicted against PID/.test(p.title));
-  assert.ok(scatter, 'the predicted-vs-PID scatter');
+  // (drawn after the curve, once its CSV has arrived)
+  const scatter = await until(async () => (await page.evaluate(() => window.hexapodLab.result()))
+    .plots.find((p) => /predicted against PID/.test(p.title)), 'the predicted-vs-PID scatter');
   const testRows = (await server.api('GET', `/api/jobs/${train.id}/result`)).joints['leg1.hip1'].test_rows;
   assert.equal(scatter.points, testRows);
   await useModel(session, train.models[0]);
