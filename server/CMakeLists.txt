@@ -85,7 +85,7 @@ target_compile_definitions(hexapod_mpi PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPI
 hexapod_target_defaults(hexapod_mpi)
 
 # serve lives with main: the CLI library stays below the server.
-add_executable(hexapod main.cpp cli/serve_command.cpp)
+add_executable(hexapod main.cpp cli/serve_command.cpp cli/tokens_command.cpp)
 target_link_libraries(hexapod PRIVATE hexapod_cli hexapod_server hexapod_mpi)
 hexapod_target_defaults(hexapod)
 

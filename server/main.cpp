@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
       AddStudyCommand(app),        AddCompareCommand(app),      AddSweepCommand(app),
       AddStepResponseCommand(app), AddTerrainSuiteCommand(app), AddEvolveCommand(app),
       AddRenderCommand(app),       AddBenchCommand(app),        AddRunCommand(app),
-      AddServeCommand(app)};
+      AddServeCommand(app),        AddTokensCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -105,12 +105,22 @@ foreach(suite units dashboard frames jobs classroom)
   set_tests_properties(e2e_${suite} PROPERTIES TIMEOUT 600)
 endforeach()
 
-# DESIGN.md §8: the C++ is clang-formatted (.clang-format).
-add_test(NAME format_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format_test.sh)
-
-# The install tree: `cmake --install` into a scratch prefix serves the dashboard (uPlot
-# included) from PREFIX/share/hexapod/static, where an installed binary looks first.
+# Classroom deployment (docs/teaching.md): `hexapod tokens` and its file in `serve --tokens`;
+# docker/Dockerfile lints clean (dockerfilelint, tools/node); docker/compose.yaml agrees with the
+# Dockerfile and serve, the entrypoint's flags (stub hexapod); `cmake --install` into a scratch
+# prefix serves the dashboard from PREFIX/share/hexapod/static. docker/buildah-check.sh builds
+# and runs the image itself (15-60 min, not in CI).
+add_test(NAME cli_tokens
+         COMMAND ${CMAKE_COMMAND} -E env HEXAPOD=$<TARGET_FILE:hexapod>
+                 bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tokens_test.sh)
+add_test(NAME docker_lint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docker/lint_test.sh)
+add_test(NAME docker_compose
+         COMMAND ${CMAKE_COMMAND} -E env HEXAPOD=$<TARGET_FILE:hexapod> PYTHONDONTWRITEBYTECODE=1
+                 /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docker/compose_test.py)
 add_test(NAME install_tree
          COMMAND ${CMAKE_COMMAND} -E env BUILD_DIR=${CMAKE_BINARY_DIR}
                  bash ${CMAKE_CURRENT_SOURCE_DIR}/docker/install_test.sh)
-set_tests_properties(install_tree PROPERTIES TIMEOUT 300)
+set_tests_properties(cli_tokens docker_lint docker_compose install_tree PROPERTIES TIMEOUT 300)
+
+# DESIGN.md §8: the C++ is clang-formatted (.clang-format).
+add_test(NAME format_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format_test.sh)

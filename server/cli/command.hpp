@@ -32,5 +32,7 @@ Command AddRenderCommand(CLI::App& root);
 /// `hexapod run SPEC.json --out DIR`: any job spec through jobs::RunJob (docs/jobs.md).
 Command AddRunCommand(CLI::App& root);
 Command AddServeCommand(CLI::App& root);
+/// `hexapod tokens`: a classroom tokens file for `serve --tokens` (docs/teaching.md).
+Command AddTokensCommand(CLI::App& root);
 
 }  // namespace hexapod::cli
