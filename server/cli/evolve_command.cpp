@@ -2,7 +2,6 @@
 // evolving the robot's LCNN joint controllers (SPEC §7.1–7.2, `--task stand|walk`).
 
 #include <atomic>
-#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -51,29 +50,6 @@ struct EvolveOptions {
   std::string json;
   std::string picture;
 };
-
-// "1-20" or "1,4,7".
-std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
-  std::vector<std::uint64_t> seeds;
-  const auto dash = text.find('-');
-  if (dash != std::string::npos && text.find(',') == std::string::npos) {
-    const double lo = ParseNumber(text.substr(0, dash), "--seeds");
-    const double hi = ParseNumber(text.substr(dash + 1), "--seeds");
-    if (lo < 0 || hi < lo || hi - lo > 100000 || lo != std::floor(lo) || hi != std::floor(hi)) {
-      throw std::invalid_argument("--seeds: expected FIRST-LAST with 0 <= FIRST <= LAST, got '" +
-                                  text + "'");
-    }
-    for (auto s = static_cast<std::uint64_t>(lo); s <= static_cast<std::uint64_t>(hi); ++s) {
-      seeds.push_back(s);
-    }
-    return seeds;
-  }
-  for (double v : ParseNumberList(text, "--seeds")) {
-    if (v < 0 || v != std::floor(v)) throw std::invalid_argument("--seeds: not a seed: " + text);
-    seeds.push_back(static_cast<std::uint64_t>(v));
-  }
-  return seeds;
-}
 
 // --- robot evolution ---------------------------------------------------------------------------
 
@@ -272,7 +248,7 @@ int RunEvolve(const EvolveOptions& o) {
     spec.a = o.a;
     spec.optimizer = o.optimizer;
     spec.generations = o.generations;
-    spec.seeds = ParseSeeds(o.seeds);
+    spec.seeds = ParseSeeds(o.seeds, "--seeds");
     spec.max_evaluations = o.max_evaluations;
     spec.rotation_seed = o.rotation_seed;
     spec.Validate();

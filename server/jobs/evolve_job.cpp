@@ -7,12 +7,11 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include "api/evolution_codec.hpp"
 #include "api/lcnn_codec.hpp"
+#include "server/cli/ranges.hpp"
 #include "server/cli/run_record.hpp"
 #include "server/jobs/kinds.hpp"
 #include "server/jobs/remote.hpp"
@@ -157,12 +156,7 @@ FunctionStudySpec RastriginSpecFromJson(const json& spec) {
   } else {
     const auto first = seeds.at("first").get<std::uint64_t>();
     const auto last = seeds.at("last").get<std::uint64_t>();
-    if (last < first || last - first > 100000) {
-      throw JobInputError("seeds: expected first <= last <= first + 100000, got " +
-                          std::to_string(first) + " … " + std::to_string(last));
-    }
-    s.seeds.clear();
-    for (std::uint64_t v = first; v <= last; ++v) s.seeds.push_back(v);
+    s.seeds = InputCheck("seeds", [&] { return cli::SeedRange(first, last); });
   }
   s.max_evaluations = spec.at("max_evaluations").get<std::int64_t>();
   s.rotation_seed = spec.at("rotation_seed").get<std::uint64_t>();
@@ -259,14 +253,6 @@ void CheckSameRun(const RobotEvolutionSpec& job, const RobotEvolutionSpec& saved
   }
   throw JobInputError(field + ": differs from the run in " + checkpoint.string() +
                       "; resume it with its own spec, or use another output directory");
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 json RunTask(const json& spec, JobRun& run) {

@@ -2,8 +2,10 @@
 
 #include <charconv>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <mutex>
+#include <sstream>
 
 #include "api/lcnn_codec.hpp"
 #include "api/schema.hpp"
@@ -92,6 +94,14 @@ std::filesystem::path ResolveReference(const Resolver& resolve, const std::strin
     throw JobInputError(field + ": cannot read " + std::string(what) + " '" + ref + "'");
   }
   return path;
+}
+
+std::string ReadFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 std::vector<int> SelectJoints(std::string_view selector) {

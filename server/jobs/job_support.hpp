@@ -1,7 +1,8 @@
 #pragma once
 // What every job kind needs besides its own experiment: the spec with its schema's defaults, input
 // errors naming the field, references, joint controllers from JSON, and JobRun (artifacts,
-// throttled progress, cancellation, warnings). Internal to server/jobs.
+// throttled progress, cancellation, warnings). Internal to server/jobs and its MPI launch
+// (server/mpi/mpi_launch.cpp), which collects a job's files as the in-process runners do.
 
 #include <chrono>
 #include <filesystem>
@@ -44,6 +45,10 @@ auto InputCheck(const std::string& field, F&& f) -> decltype(f()) {
 /// path. Throws JobInputError naming `field` when it cannot be resolved or does not exist.
 std::filesystem::path ResolveReference(const Resolver& resolve, const std::string& ref,
                                        std::string_view what, const std::string& field);
+
+/// A whole file's bytes (a job's result.json or summary.json, a launch's log). Throws
+/// std::runtime_error "cannot read PATH".
+std::string ReadFile(const std::filesystem::path& path);
 
 /// The flat joint indices of a joint_selector.json value: "leg1.hip1", "leg1" or "leg1.*",
 /// "hip1" | "hip2" | "knee" (on every leg), "all". Throws std::invalid_argument.

@@ -19,6 +19,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "server/jobs/job_support.hpp"
+
 namespace hexapod::mpi {
 
 namespace fs = std::filesystem;
@@ -61,14 +63,6 @@ fs::path ThisExecutable() {
   return exe;
 }
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 void WriteAtomically(const fs::path& path, const std::string& text) {
   const fs::path partial = path.string() + ".partial";
   {
@@ -84,7 +78,7 @@ void WriteAtomically(const fs::path& path, const std::string& text) {
 std::string LaunchMessage(const fs::path& log) {
   std::string text;
   try {
-    text = ReadFile(log);
+    text = jobs::ReadFile(log);
   } catch (const std::exception&) {
     return "(no output)";
   }
@@ -386,7 +380,7 @@ jobs::JobOutcome RunJobOnMpi(const MpiLaunchConfig& config, const json& spec,
     if (WIFEXITED(status) && WEXITSTATUS(status) == 2) throw jobs::JobInputError(message);
     throw std::runtime_error("the MPI launch (" + config.launch + ") " + how + ": " + message);
   }
-  json result = json::parse(ReadFile(ctx.out_dir / "result.json"));
+  json result = json::parse(jobs::ReadFile(ctx.out_dir / "result.json"));
   if (spec.contains("init")) {
     // The result reports the spec as submitted (server references), as in the server.
     result["job"]["spec"]["init"] = spec["init"];

@@ -5,34 +5,9 @@
 # Usage: HEXAPOD=path/to/hexapod bash tests/cli/tokens_test.sh
 set -euo pipefail
 
-: "${HEXAPOD:?set HEXAPOD to the hexapod binary}"
-HEXAPOD=$(realpath "$HEXAPOD")
 source_dir=$(cd "$(dirname "$0")/../.." && pwd)
-tmp=$(mktemp -d)
-server_pid=
-cleanup() {
-  if [[ -n $server_pid ]]; then kill "$server_pid" 2>/dev/null || true; fi
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-cd "$tmp"
+. "$(dirname "$0")/lib.sh"
 
-passed=0
-fail() {
-  echo "FAIL: $*" >&2
-  if [[ -s err.txt ]]; then sed 's/^/  stderr: /' err.txt >&2; fi
-  echo "$passed passed, 1 failed"
-  exit 1
-}
-check() {
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else fail "$name"; fi
-}
-run() {
-  rc=0
-  "$HEXAPOD" "$@" >out.txt 2>err.txt || rc=$?
-}
 # The NAME ROLE TOKEN lines of a file, comments and blank lines dropped.
 entries() { sed -e 's/#.*//' -e '/^[[:space:]]*$/d' "$1"; }
 
@@ -116,10 +91,7 @@ check "an unwritable path: exit 1" test "$rc" -eq 1
 check "an unwritable path: message" grep -q 'cannot create no/such/dir/t.txt' err.txt
 
 # --- the file works in the server ----------------------------------------------------------------
-"$HEXAPOD" serve --port 0 --port-file port.txt --data data --tokens class.txt >serve.out \
-  2>serve.err &
-server_pid=$!
-for _ in $(seq 1 100); do [[ -s port.txt ]] && break; sleep 0.1; done
+start_server "$HEXAPOD" --data data --tokens class.txt
 check "serve --tokens accepts the generated file" test -s port.txt
 check "the server says it uses tokens" grep -q 'auth=tokens' serve.err
 teacher=$(entries class.txt | awk '$1 == "ms_lee" {print $3}')
@@ -151,13 +123,11 @@ check "the teacher sees it" \
   python3 -c 'import json,sys; d = json.loads(sys.argv[1].split(" ", 1)[1]);
 items = d["sessions"] if isinstance(d, dict) else d
 assert [s["owner"] for s in items] == ["student03"], items' "$reply"
-kill "$server_pid"
-wait "$server_pid" || true
-server_pid=
+stop_server
 
 # --- the example file's placeholders are refused --------------------------------------------------
 run serve --port 0 --data data2 --tokens "$source_dir/docker/tokens.example"
 check "docker/tokens.example cannot be used as it is (exit 2)" test "$rc" -eq 2
 check "the refusal names the token rule" grep -q 'a token needs at least 16 characters' err.txt
 
-echo "$passed passed, 0 failed"
+finish

@@ -5,31 +5,13 @@
 set -euo pipefail
 
 : "${BUILD_DIR:?set BUILD_DIR to the build tree}"
+BUILD_DIR=$(realpath "$BUILD_DIR")  # the prelude moves into a scratch directory
 root=$(cd "$(dirname "$0")/../.." && pwd)
-tmp=$(mktemp -d)
-server_pid=
-cleanup() {
-  if [[ -n $server_pid ]]; then kill "$server_pid" 2>/dev/null || true; fi
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-
-passed=0
-fail() {
-  echo "FAIL: $*" >&2
-  for f in "$tmp"/install.log "$tmp"/serve.err; do [[ -s $f ]] && sed 's/^/  /' "$f" >&2; done
-  echo "$passed passed, 1 failed"
-  exit 1
-}
-check() {
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else fail "$name"; fi
-}
+needs_hexapod=no  # the installed copy is the one under test
+. "$(dirname "$0")/../cli/lib.sh"
 
 prefix=$tmp/prefix
-rc=0
-cmake --install "$BUILD_DIR" --prefix "$prefix" >"$tmp/install.log" 2>&1 || rc=$?
+run_cmd cmake --install "$BUILD_DIR" --prefix "$prefix"
 check "cmake --install succeeds" test "$rc" -eq 0
 check "PREFIX/bin/hexapod is installed" test -x "$prefix/bin/hexapod"
 static=$prefix/share/hexapod/static
@@ -43,14 +25,11 @@ check "the installed binary runs" "$prefix/bin/hexapod" --version
 
 # A marker only in the installed copy: the page served must be that one, not the source tree's.
 echo '<!-- installed copy -->' >>"$static/index.html"
-"$prefix/bin/hexapod" serve --port 0 --port-file "$tmp/port" --data "$tmp/data" \
-  >"$tmp/serve.out" 2>"$tmp/serve.err" &
-server_pid=$!
-for _ in $(seq 1 100); do [[ -s $tmp/port ]] && break; sleep 0.1; done
-check "the installed server starts" test -s "$tmp/port"
-check "it logs the installed static root" grep -q "static=\"$static\"" "$tmp/serve.err"
+start_server "$prefix/bin/hexapod" --data "$tmp/data"
+check "the installed server starts" test -s port.txt
+check "it logs the installed static root" grep -q "static=\"$static\"" serve.err
 get() {  # get PATH OUT: HTTP status on stdout, body in OUT
-  python3 - "$(cat "$tmp/port")" "$1" "$2" <<'PY'
+  python3 - "$(cat port.txt)" "$1" "$2" <<'PY'
 import sys, urllib.request, urllib.error
 port, path, out = sys.argv[1:]
 try:
@@ -68,7 +47,5 @@ check "GET /vendor/uplot/uPlot.esm.js is 200" \
   test "$(get /vendor/uplot/uPlot.esm.js "$tmp/uplot.js")" = 200
 check "uPlot is served whole" cmp -s "$tmp/uplot.js" "$static/vendor/uplot/uPlot.esm.js"
 check "GET /api/health is 200" test "$(get /api/health "$tmp/health.json")" = 200
-kill "$server_pid"
-wait "$server_pid" || true
-server_pid=
-echo "$passed passed, 0 failed"
+stop_server
+finish

@@ -6,34 +6,19 @@ set -euo pipefail
 
 root=$(cd "$(dirname "$0")/../.." && pwd)
 lint=$root/tools/node/node_modules/.bin/dockerfilelint
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-passed=0
-fail() {
-  echo "FAIL: $*" >&2
-  sed 's/^/  /' "$tmp/out.txt" >&2 || true
-  echo "$passed passed, 1 failed"
-  exit 1
-}
-check() {
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else fail "$name"; fi
-}
+needs_hexapod=no
+. "$(dirname "$0")/../cli/lib.sh"
 
 check "dockerfilelint is installed (.ci/install-deps)" test -x "$lint"
-rc=0
-"$lint" "$root/docker/Dockerfile" >"$tmp/out.txt" 2>&1 || rc=$?
+run_cmd "$lint" "$root/docker/Dockerfile"
 check "docker/Dockerfile: dockerfilelint exits 0" test "$rc" -eq 0
-check "docker/Dockerfile: no issues" grep -q 'Issues: None found' "$tmp/out.txt"
+check "docker/Dockerfile: no issues" grep -q 'Issues: None found' out.txt
 
 # An untagged base and an apt-get install without -y: the linter must flag both.
-printf 'FROM debian\nRUN apt-get update && apt-get install curl\n' >"$tmp/Dockerfile"
-rc=0
-"$lint" "$tmp/Dockerfile" >"$tmp/out.txt" 2>&1 || rc=$?
+printf 'FROM debian\nRUN apt-get update && apt-get install curl\n' >Dockerfile
+run_cmd "$lint" Dockerfile
 check "a bad Dockerfile fails the lint" test "$rc" -ne 0
-check "the lint names the missing tag" grep -q 'Base Image Missing' "$tmp/out.txt"
+check "the lint names the missing tag" grep -q 'Base Image Missing' out.txt
 
 for f in docker/entrypoint.sh; do
   check "$f parses (sh -n)" sh -n "$root/$f"
@@ -41,4 +26,4 @@ done
 for f in docker/buildah-check.sh; do
   check "$f parses (bash -n)" bash -n "$root/$f"
 done
-echo "$passed passed, 0 failed"
+finish

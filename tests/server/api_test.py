@@ -10,7 +10,8 @@ import unittest
 import websockets
 
 import openapi_check
-from harness import Client, ServerTestCase, TESTDATA, raw_http, run, ws_messages
+from harness import (Client, ServerTestCase, TESTDATA, raw_http, run, watch_until_done,
+                     ws_messages)
 
 
 def model_document():
@@ -630,16 +631,6 @@ class JobTest(ServerTestCase):
         model = c.get(f"/api/models/{train['models'][0]}").json()
         self.assertEqual(model["source"], f"job:{train['id']}")
         self.assertEqual(model["joint"], "leg1.hip1")
-
-
-async def watch_until_done(url):
-    out = []
-    async with websockets.connect(url) as ws:
-        while True:
-            m = json.loads(await asyncio.wait_for(ws.recv(), 120))
-            out.append(m)
-            if m["type"] == "state" and m["job"]["state"] in ("succeeded", "failed", "cancelled"):
-                return out
 
 
 if __name__ == "__main__":

@@ -20,6 +20,8 @@ import openapi_check
 HEXAPOD = os.environ.get("HEXAPOD", "hexapod")
 SOURCE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TESTDATA = os.path.join(SOURCE_DIR, "tests", "testdata")
+# The states a job ends in.
+JOB_DONE = ("succeeded", "failed", "cancelled")
 
 
 class Server:
@@ -134,7 +136,7 @@ class Client:
     def delete(self, path, **kw):
         return self.request("DELETE", path, **kw)
 
-    def wait_job(self, job_id, states=("succeeded", "failed", "cancelled"), timeout=120):
+    def wait_job(self, job_id, states=JOB_DONE, timeout=120):
         deadline = time.time() + timeout
         while time.time() < deadline:
             job = self.get(f"/api/jobs/{job_id}").json()
@@ -168,6 +170,18 @@ async def ws_messages(url, count=None, seconds=None, send=(), max_size=2**22):
                 break
             out.append(json.loads(msg) if isinstance(msg, str) else msg)
     return out
+
+
+async def watch_until_done(url, timeout=120):
+    """A job's events (its /events WebSocket) up to the state message that ends it; `timeout`
+    is the longest wait for one message."""
+    out = []
+    async with websockets.connect(url) as ws:
+        while True:
+            m = json.loads(await asyncio.wait_for(ws.recv(), timeout))
+            out.append(m)
+            if m["type"] == "state" and m["job"]["state"] in JOB_DONE:
+                return out
 
 
 class ServerTestCase(unittest.TestCase):

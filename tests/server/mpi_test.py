@@ -4,7 +4,6 @@ machine: --oversubscribe, --allow-run-as-root) gives the in-process job's result
 reports progress, can be cancelled (the launch ends, the checkpoint stays), names a worker rank
 that died, and resumes on MPI after a server restart. Bad configurations are refused at start."""
 
-import asyncio
 import atexit
 import glob
 import json
@@ -16,10 +15,8 @@ import tempfile
 import time
 import unittest
 
-import websockets
-
 import openapi_check
-from harness import HEXAPOD, Client, Server, TESTDATA, run
+from harness import HEXAPOD, Client, Server, TESTDATA, run, watch_until_done
 
 LAUNCH = "mpirun --allow-run-as-root --oversubscribe -np 3"
 PIDS = tempfile.mkdtemp(prefix="hexapod-mpi-pids-")
@@ -32,16 +29,6 @@ EVOLVE = {"kind": "evolve", "task": "stand", "optimizer": "cmaes", "joints": ["l
           "stop_at_target": False}
 SWEEP = {"kind": "sweep", "kp": {"start": 1, "stop": 10, "step": 1},
          "ki": {"start": 0.5, "stop": 5, "step": 0.5}, "seconds": 2}
-
-
-async def watch_until_done(url):
-    out = []
-    async with websockets.connect(url) as ws:
-        while True:
-            m = json.loads(await asyncio.wait_for(ws.recv(), 300))
-            out.append(m)
-            if m["type"] == "state" and m["job"]["state"] in ("succeeded", "failed", "cancelled"):
-                return out
 
 
 def upload_model(c):
@@ -110,7 +97,7 @@ class MpiJobTest(unittest.TestCase):
 
         spec = self.spec_with_model(m)
         job = m.post("/api/jobs", spec).json()
-        msgs = run(watch_until_done(m.ws_path(f"/api/jobs/{job['id']}/events")))
+        msgs = run(watch_until_done(m.ws_path(f"/api/jobs/{job['id']}/events"), timeout=300))
         for msg in msgs:
             openapi_check.validate("ws_job_message.json", msg)
         done = msgs[-1]["job"]

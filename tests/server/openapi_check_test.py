@@ -404,8 +404,8 @@ class CheckResponseTest(unittest.TestCase):
                          contains=("got a JSON document",))
 
 
-class RequestSchemaTest(unittest.TestCase):
-    """What the server must accept and refuse (the same files valijson reads)."""
+class SchemaTestCase(unittest.TestCase):
+    """ok(): a document fits a schema file; bad(): it fails naming the JSON path `where`."""
 
     def ok(self, name, doc):
         oc.validate(name, doc)
@@ -414,6 +414,10 @@ class RequestSchemaTest(unittest.TestCase):
         with self.assertRaises(AssertionError) as ctx:
             oc.validate(name, doc)
         self.assertIn(f"at {where}", str(ctx.exception))
+
+
+class RequestSchemaTest(SchemaTestCase):
+    """What the server must accept and refuse (the same files valijson reads)."""
 
     def test_session_config(self):
         self.ok("session_config.json", {})
@@ -523,15 +527,7 @@ class RequestSchemaTest(unittest.TestCase):
         broken(lambda d: d.update(comment="hi"), "(the document)")
 
 
-class WebSocketMessageTest(unittest.TestCase):
-    def ok(self, name, doc):
-        oc.validate(name, doc)
-
-    def bad(self, name, doc, where):
-        with self.assertRaises(AssertionError) as ctx:
-            oc.validate(name, doc)
-        self.assertIn(f"at {where}", str(ctx.exception))
-
+class WebSocketMessageTest(SchemaTestCase):
     def test_server_messages(self):
         hello = {"type": "hello", "schema_version": 1, "session": session(),
                  "robot": {"joints": JOINT_NAMES, "legs": 6,
