@@ -115,6 +115,8 @@ json TrialJson(const RobotTrial& t) {
   return {{"diverged", t.diverged},
           {"fell", t.fell},
           {"distance_m", Number(t.distance_m)},
+          {"upright_distance_m", Number(t.upright_distance_m)},
+          {"upright_s", Number(t.upright_s)},
           {"seconds_run", Number(t.seconds_run)},
           {"error_deg", Numbers(t.error_deg.data(), t.error_deg.size())},
           {"sub_fitness", Numbers(t.sub_fitness.data(), t.sub_fitness.size())}};
@@ -126,6 +128,14 @@ RobotTrial TrialFrom(const json& j, const std::string& path) {
   t.fell = Get<bool>(j, "fell", path);
   t.distance_m = NumberFrom(Field(j, "distance_m", path), path + ".distance_m");
   t.seconds_run = NumberFrom(Field(j, "seconds_run", path), path + ".seconds_run");
+  // Older checkpoints lack these; their runs scored the whole distance.
+  t.upright_distance_m =
+      j.contains("upright_distance_m")
+          ? NumberFrom(Field(j, "upright_distance_m", path), path + ".upright_distance_m")
+          : t.distance_m;
+  t.upright_s = j.contains("upright_s")
+                    ? NumberFrom(Field(j, "upright_s", path), path + ".upright_s")
+                    : t.seconds_run;
   const auto e = NumbersFrom(Field(j, "error_deg", path), path + ".error_deg");
   const auto s = NumbersFrom(Field(j, "sub_fitness", path), path + ".sub_fitness");
   if (e.size() != kJointCount || s.size() != kJointCount) {
@@ -192,6 +202,7 @@ json SpecSummaryJson(const RobotEvolutionSpec& spec) {
           {"init_spread", spec.init_spread},
           {"population", spec.population},
           {"target", spec.target},
+          {"walk_fitness", WalkFitnessName(spec.walk_fitness)},
           {"stop_at_target", spec.stop_at_target},
           {"final_window_s", spec.final_window_s},
           {"checkpoint_every", spec.checkpoint_every},
@@ -261,6 +272,10 @@ RobotEvolutionSpec RobotEvolutionSpecFromJson(const json& j) {
     spec.init_spread = Get<double>(j, "init_spread", path);
     spec.population = Get<int>(j, "population", path);
     spec.target = Get<double>(j, "target", path);
+    // Absent from checkpoints written before it existed: those ran the distance fitness.
+    if (j.contains("walk_fitness")) {
+      spec.walk_fitness = ParseWalkFitness(Get<std::string>(j, "walk_fitness", path));
+    }
     spec.stop_at_target = Get<bool>(j, "stop_at_target", path);
     spec.final_window_s = Get<double>(j, "final_window_s", path);
     spec.checkpoint_every = Get<int>(j, "checkpoint_every", path);
@@ -290,8 +305,10 @@ json ToJson(const RobotTrial& t, const std::vector<int>& joints) {
     error[JointName(j)] = Number(t.error_deg[j]);
     sub[JointName(j)] = Number(t.sub_fitness[j]);
   }
-  return {{"diverged", t.diverged},       {"fell", t.fell},     {"distance_m", t.distance_m},
-          {"seconds_run", t.seconds_run}, {"error_deg", error}, {"sub_fitness", sub}};
+  return {{"diverged", t.diverged},     {"fell", t.fell},
+          {"distance_m", t.distance_m}, {"upright_distance_m", t.upright_distance_m},
+          {"upright_s", t.upright_s},   {"seconds_run", t.seconds_run},
+          {"error_deg", error},         {"sub_fitness", sub}};
 }
 
 json ToJson(const GenerationRecord& record) { return RecordJson(record); }

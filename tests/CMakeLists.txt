@@ -23,7 +23,7 @@ add_executable(hexapod_tests
   api/lcnn_codec_test.cpp
   experiments/walk_comparison_test.cpp
   experiments/lcnn_walk_test.cpp
-  experiments/evolved_stand_test.cpp
+  experiments/evolved_robots_test.cpp
   experiments/function_optimization_test.cpp
   sim/training_data_test.cpp
   learn/trainer_test.cpp

@@ -17,6 +17,8 @@
 #include "server/cli/server_bench.hpp"
 #include "sim/control/lcnn_controller.hpp"
 #include "sim/engine/recorder.hpp"
+#include "sim/experiments/evaluator.hpp"
+#include "sim/experiments/robot_evolution.hpp"
 #include "sim/learn/trainer.hpp"
 
 namespace hexapod::cli {
@@ -33,6 +35,7 @@ struct BenchOptions {
   double server_seconds = 10.0;
   int frame_sessions = 10;
   double frame_fps = 15.0;
+  int evolve_walks = 8;
 };
 
 struct LcnnFigures {
@@ -132,6 +135,45 @@ SolverFigures MeasureSolver(Solver solver, double seconds) {
   return f;
 }
 
+struct EvolveFigures {
+  double walks_per_s = 0.0;  // 20 s-walk equivalents: simulated seconds / 20 per wall second
+  double wall_s = 0.0;
+};
+
+// Robot evolution's own batch item (RobotTrialItem: one candidate = one 20 s walk with all 18
+// joints on LCNNs) on `walks` random-network robots, as a first generation, on `workers` threads.
+EvolveFigures MeasureEvolve(int walks, int workers) {
+  RobotEvolutionSpec spec;
+  spec.task = EvolutionTask::kWalk;
+  const ItemFn item = RobotTrialItem(spec);
+  std::vector<ItemData> inputs;
+  for (int k = 0; k < walks; ++k) {
+    ItemData weights;
+    for (int j = 0; j < kJointCount; ++j) {
+      const Eigen::MatrixXd& p =
+          RandomLcnnModel(spec.random_shape, j, static_cast<std::uint64_t>(100 * k + j + 1))
+              .net.params();
+      weights.insert(weights.end(), p.data(), p.data() + p.size());  // column-major, as asked
+    }
+    inputs.push_back(std::move(weights));
+  }
+  ProgressBar bar("bench evolve x" + std::to_string(workers), walks, "walks");
+  std::vector<ItemData> results;
+  ThreadEvaluator evaluator(workers);
+  const auto t0 = std::chrono::steady_clock::now();
+  evaluator.Evaluate(
+      inputs.size(), inputs, item, results,
+      [&](std::size_t done, std::size_t) { bar.Update(static_cast<double>(done)); }, nullptr);
+  EvolveFigures f;
+  f.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bar.Finish();
+  // A robot that diverges stops early: count what was simulated, not the robots.
+  double simulated_s = 0.0;
+  for (const ItemData& r : results) simulated_s += DecodeTrial(r).seconds_run;
+  f.walks_per_s = simulated_s / spec.Seconds() / f.wall_s;
+  return f;
+}
+
 int RunBench(const BenchOptions& o) {
   nlohmann::json doc = RunRecord("bench");
   doc["seconds"] = o.seconds;
@@ -155,6 +197,16 @@ int RunBench(const BenchOptions& o) {
     doc["lcnn"] = {
         {"forward_ns", f.forward_ns}, {"clusters", 16},           {"inputs", 6},
         {"train_s", f.train_s},       {"train_epochs", f.epochs}, {"train_rows", f.rows}};
+  }
+  if (o.evolve_walks > 0) {
+    const EvolveFigures one = MeasureEvolve(o.evolve_walks, 1);
+    const EvolveFigures two = MeasureEvolve(o.evolve_walks, 2);
+    doc["evolve"] = {{"walks", o.evolve_walks},
+                     {"walk_seconds", 20.0},
+                     {"joints_on_lcnn", kJointCount},
+                     {"walks_per_s_1_worker", one.walks_per_s},
+                     {"walks_per_s_2_workers", two.walks_per_s},
+                     {"speedup_2_workers", two.walks_per_s / one.walks_per_s}};
   }
   // Before the server benchmark starts threads: it sets LP_NUM_THREADS.
   if (o.render_frames > 0) doc["render"] = RunRenderBench(o.render_frames);
@@ -188,6 +240,13 @@ int RunBench(const BenchOptions& o) {
         "lcnn: forward %.0f ns (16 clusters, 6 inputs); training %d epochs on %zu rows: %.1f s\n",
         l["forward_ns"].get<double>(), l["train_epochs"].get<int>(),
         l["train_rows"].get<std::size_t>(), l["train_s"].get<double>());
+  }
+  if (doc.contains("evolve")) {
+    const auto& e = doc["evolve"];
+    std::printf(
+        "evolve: %.2f walks/s on 1 worker, %.2f on 2 (x%.2f); 20 s walks, 18 joints on LCNNs\n",
+        e["walks_per_s_1_worker"].get<double>(), e["walks_per_s_2_workers"].get<double>(),
+        e["speedup_2_workers"].get<double>());
   }
   if (doc.contains("render")) {
     const auto& r = doc["render"];
@@ -245,6 +304,10 @@ Command AddBenchCommand(CLI::App& root) {
                   "Frames of the render figure, 640x480 (0: skip)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
+  app->add_option("--evolve-walks", o->evolve_walks,
+                  "Robots (20 s walks) per worker count of the evolution figure (0: skip)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000));
   app->add_flag("--json", o->json, "Print the figures as JSON");
   app->add_option("--server-sessions", o->server_sessions,
                   "Server benchmark: live sessions streamed at once (0: skip)")

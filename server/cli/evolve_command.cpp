@@ -34,6 +34,7 @@ struct EvolveOptions {
   std::string out;
   std::string resume;
   double target = -1.0;  // < 0: the task's default
+  std::string walk_fitness = "distance";
   std::string crossover = "blend";
   int population = 0;
   double init_spread = 0.5;
@@ -141,6 +142,7 @@ int RunRobotEvolve(const EvolveOptions& o, bool generations_given) {
       settings.checkpoint_every = o.checkpoint_every;
       settings.stop_at_target = !o.no_stop;
       if (o.target >= 0.0) settings.target = o.target;
+      settings.walk_fitness = o.walk_fitness;
       spec = jobs::MakeRobotEvolutionSpec(settings);
       LoadInit(spec, o.init);
       spec.Validate();
@@ -314,6 +316,11 @@ Command AddEvolveCommand(CLI::App& root) {
   app->add_option("--target", o->target,
                   "stand: per-joint fitness to reach (0.9); walk: fraction of the PID walk's "
                   "distance (0.5)");
+  app->add_option("--walk-fitness", o->walk_fitness,
+                  "walk: distance (in the run, halved after a fall) or upright (until the first "
+                  "fall, times the share of the run before it)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"distance", "upright"}));
   app->add_option("--crossover", o->crossover, "study-ga: blend, mean, column, row or any")
       ->capture_default_str()
       ->check(CLI::IsMember({"blend", "mean", "column", "row", "any"}));

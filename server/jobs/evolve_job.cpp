@@ -101,6 +101,7 @@ RobotEvolutionSpec MakeRobotEvolutionSpec(const RobotEvolveSettings& settings) {
   spec.checkpoint_every = settings.checkpoint_every;
   spec.stop_at_target = settings.stop_at_target;
   spec.target = settings.target.value_or(DefaultEvolutionTarget(settings.task));
+  spec.walk_fitness = ParseWalkFitness(settings.walk_fitness);
   spec.Validate();
   return spec;
 }
@@ -133,13 +134,16 @@ void DrawRobotEvolution(const std::string& path, const RobotEvolutionSpec& spec,
                 std::string(EvolutionTaskName(spec.task)).c_str(), spec.optimizer.c_str(),
                 static_cast<unsigned long long>(spec.seed), r.best_score.global,
                 r.reached ? " (target reached)" : "");
-  plot::WriteLinePlots(path, title,
-                       {{"global fitness",
-                         "generation",
-                         stand ? "mean joint fitness" : "distance (m)",
-                         {best, mean}},
-                        {"per-joint fitness of the best robot", "generation", "fitness", joints}},
-                       1000, 360);
+  plot::WriteLinePlots(
+      path, title,
+      {{"global fitness",
+        "generation",
+        stand                                        ? "mean joint fitness"
+        : spec.walk_fitness == WalkFitness::kUpright ? "upright distance x share (m)"
+                                                     : "distance (m)",
+        {best, mean}},
+       {"per-joint fitness of the best robot", "generation", "fitness", joints}},
+      1000, 360);
 }
 
 namespace {
@@ -215,6 +219,7 @@ RobotEvolutionSpec TaskSpecFromJson(const json& spec, const Resolver& resolve, b
   s.checkpoint_every = spec.at("checkpoint_every").get<int>();
   s.stop_at_target = spec.at("stop_at_target").get<bool>();
   if (!spec.at("target").is_null()) s.target = spec.at("target").get<double>();
+  s.walk_fitness = spec.at("walk_fitness").get<std::string>();
   RobotEvolutionSpec evo = InputCheck("", [&] { return MakeRobotEvolutionSpec(s); });
   if (!load_models) return evo;
 

@@ -43,6 +43,7 @@ struct RobotEvolveSettings {
   int checkpoint_every = 0;  ///< rounds between checkpoints (0: only when cancelled, at the end)
   bool stop_at_target = true;
   std::optional<double> target;  ///< unset: DefaultEvolutionTarget(task)
+  std::string walk_fitness;      ///< walk's global fitness: "distance" or "upright"
 };
 
 /// The target a task stops at when none is given: 0.9 (every joint's standing fitness) or 0.5

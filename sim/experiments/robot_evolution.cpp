@@ -115,7 +115,10 @@ RobotTrial Simulate(const RobotEvolutionSpec& spec, const std::vector<int>& join
   std::array<double, kJointCount> error_sum{};
   std::int64_t error_count = 0;
   WalkSubFitness sub;
+  std::vector<double> body_y;  // per step, for the distance up to a fall
+  body_y.reserve(static_cast<std::size_t>(total_steps) + 1);
   const auto sample = [&](const Simulation& s) {
+    body_y.push_back(s.sensors().body_position.y());
     if (spec.task == EvolutionTask::kWalk) {
       WalkStepSample w;
       const SensorFrame& f = s.sensors();
@@ -141,6 +144,13 @@ RobotTrial Simulate(const RobotEvolutionSpec& spec, const std::vector<int>& join
   trial.diverged = sim.divergence().has_value();
   trial.fell = metrics.fell;
   trial.distance_m = metrics.distance_m;
+  trial.upright_distance_m = trial.distance_m;
+  trial.upright_s = sim.time_s();
+  if (metrics.fall_time_s && !body_y.empty()) {
+    const auto step = static_cast<std::size_t>(std::llround(*metrics.fall_time_s / dt));
+    trial.upright_distance_m = body_y[std::min(step, body_y.size() - 1)] - body_y.front();
+    trial.upright_s = *metrics.fall_time_s;
+  }
   trial.seconds_run = sim.time_s();
   for (int j = 0; j < kJointCount; ++j) {
     // A run that stopped early never reached the window: its error counts as 180°.
@@ -189,24 +199,47 @@ EvolutionTask ParseEvolutionTask(std::string_view name) {
   throw std::invalid_argument("task: expected stand or walk, got '" + std::string(name) + "'");
 }
 
+std::string_view WalkFitnessName(WalkFitness fitness) {
+  return fitness == WalkFitness::kDistance ? "distance" : "upright";
+}
+
+WalkFitness ParseWalkFitness(std::string_view name) {
+  if (name == "distance") return WalkFitness::kDistance;
+  if (name == "upright") return WalkFitness::kUpright;
+  throw std::invalid_argument("walk_fitness: expected distance or upright, got '" +
+                              std::string(name) + "'");
+}
+
 RobotScore DefaultRobotScore(EvolutionTask task, const RobotTrial& trial,
-                             const RobotReference& reference, const std::vector<int>& joints) {
+                             const RobotReference& reference, const std::vector<int>& joints,
+                             WalkFitness walk_fitness) {
   RobotScore score;
   if (trial.diverged) {
     score.joints.assign(joints.size(), 0.0);
     score.global = task == EvolutionTask::kStand ? 0.0 : -1.0;
     return score;
   }
+  const bool upright = task == EvolutionTask::kWalk && walk_fitness == WalkFitness::kUpright;
+  // Upright walking scales every fitness by the share of the run before the first fall instead
+  // of halving it: the study GA selects on the joints' fitnesses, not the global one.
+  const double upright_share =
+      trial.seconds_run > 0.0 ? std::clamp(trial.upright_s / trial.seconds_run, 0.0, 1.0) : 0.0;
+  const auto penalised = [&](double f) {
+    return upright ? f * upright_share : FallPenalised(f, trial.fell);
+  };
   for (int j : joints) {
     const double f =
         task == EvolutionTask::kStand
             ? StandingJointFitness(DegToRad(trial.error_deg[j]))
             : RelativeTargetFitness(trial.sub_fitness[j], reference.pid.sub_fitness[j]);
-    score.joints.push_back(FallPenalised(f, trial.fell));
+    score.joints.push_back(penalised(f));
   }
-  score.global = task == EvolutionTask::kStand
-                     ? Mean(score.joints)
-                     : FallPenalised(WalkDistanceFitness(trial.distance_m), trial.fell);
+  if (task == EvolutionTask::kStand) {
+    score.global = Mean(score.joints);
+  } else {
+    score.global =
+        penalised(WalkDistanceFitness(upright ? trial.upright_distance_m : trial.distance_m));
+  }
   return score;
 }
 
@@ -327,6 +360,8 @@ ItemData EncodeTrial(const RobotTrial& trial) {
   v.push_back(trial.fell ? 1.0 : 0.0);
   v.push_back(trial.distance_m);
   v.push_back(trial.seconds_run);
+  v.push_back(trial.upright_distance_m);
+  v.push_back(trial.upright_s);
   v.insert(v.end(), trial.error_deg.begin(), trial.error_deg.end());
   v.insert(v.end(), trial.sub_fitness.begin(), trial.sub_fitness.end());
   return v;
@@ -342,8 +377,10 @@ RobotTrial DecodeTrial(const ItemData& v) {
   trial.fell = v[1] != 0.0;
   trial.distance_m = v[2];
   trial.seconds_run = v[3];
-  std::copy_n(v.begin() + 4, kJointCount, trial.error_deg.begin());
-  std::copy_n(v.begin() + 4 + kJointCount, kJointCount, trial.sub_fitness.begin());
+  trial.upright_distance_m = v[4];
+  trial.upright_s = v[5];
+  std::copy_n(v.begin() + 6, kJointCount, trial.error_deg.begin());
+  std::copy_n(v.begin() + 6 + kJointCount, kJointCount, trial.sub_fitness.begin());
   return trial;
 }
 
@@ -361,8 +398,9 @@ RobotEvolutionResult RunRobotEvolution(const RobotEvolutionSpec& spec, int worke
   const Setup setup = MakeSetup(spec);
   const std::vector<int>& joints = setup.joints;
   const auto score_of = [&](const RobotTrial& trial, const RobotReference& reference) {
-    RobotScore s = spec.score ? spec.score(trial, reference, joints)
-                              : DefaultRobotScore(spec.task, trial, reference, joints);
+    RobotScore s = spec.score
+                       ? spec.score(trial, reference, joints)
+                       : DefaultRobotScore(spec.task, trial, reference, joints, spec.walk_fitness);
     if (s.joints.size() != joints.size()) {
       throw std::invalid_argument("score: needs one fitness per evolved joint");
     }

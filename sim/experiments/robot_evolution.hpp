@@ -32,14 +32,30 @@ EvolutionTask ParseEvolutionTask(std::string_view name);  ///< "stand"|"walk"; t
 /// What one evaluation (one simulated robot) measured, before scoring.
 struct RobotTrial {
   bool diverged = false;
-  bool fell = false;         ///< body–ground contact (GaitMetrics::fell)
-  double distance_m = 0.0;   ///< body displacement along +Y
+  bool fell = false;        ///< body–ground contact (GaitMetrics::fell)
+  double distance_m = 0.0;  ///< body displacement along +Y
+  /// Body displacement along +Y up to the first fall, and the simulated time until it (the
+  /// whole run's without one).
+  double upright_distance_m = 0.0;
+  double upright_s = 0.0;
   double seconds_run = 0.0;  ///< simulated time reached (less than asked when it diverged)
   /// Standing: mean |target − angle| (deg) over the final window, every joint.
   std::array<double, kJointCount> error_deg{};
   /// Walking: WalkSubFitness values, every joint (deg for Hip-1, m for Hip-2 and knee).
   std::array<double, kJointCount> sub_fitness{};
 };
+
+/// What the walking task's global fitness rewards.
+enum class WalkFitness {
+  kDistance,  ///< SPEC §7.2: the distance along +Y in the run, halved after a fall
+  /// The distance along +Y until the first fall times the fraction of the run spent before it:
+  /// a robot that tumbles forward cannot outscore one that walks (seen with kDistance: 7.9 m
+  /// "walked" by falling, halved 3.95, above the PID walk's 2.85 m; with the distance before the
+  /// fall alone: 2.95 m flung forward in a few seconds).
+  kUpright,
+};
+std::string_view WalkFitnessName(WalkFitness fitness);
+WalkFitness ParseWalkFitness(std::string_view name);  ///< "distance"|"upright"; throws
 
 /// The all-PID run of the same scenario: the targets of the walking fitnesses.
 struct RobotReference {
@@ -59,10 +75,13 @@ using RobotScoreFn = std::function<RobotScore(
 /// The default scores, each in sim/evolve/fitness.hpp, a fall halving every positive value:
 /// - stand: joint = StandingJointFitness(error in rad), range (0, 1]; global = their mean;
 /// - walk: joint = RelativeTargetFitness(sub_fitness, the PID run's), range (0, 1]; global =
-///   the distance walked (m, any real).
+///   the distance walked (m, any real; halved after a fall), or with WalkFitness::kUpright the
+///   distance walked before the first fall, and every per-joint value, × the share of the run
+///   before that fall instead of halving (m, any real).
 /// A diverged run scores 0 per joint and 0 (stand) or −1 m (walk) globally.
 RobotScore DefaultRobotScore(EvolutionTask task, const RobotTrial& trial,
-                             const RobotReference& reference, const std::vector<int>& joints);
+                             const RobotReference& reference, const std::vector<int>& joints,
+                             WalkFitness walk_fitness = WalkFitness::kDistance);
 
 struct RobotEvolutionSpec {
   EvolutionTask task = EvolutionTask::kStand;
@@ -87,6 +106,7 @@ struct RobotEvolutionSpec {
   /// stand: the per-joint fitness every joint must reach, with no fall (0.9);
   /// walk: the distance to reach, as a fraction of the PID walk's, with no fall.
   double target = 0.9;
+  WalkFitness walk_fitness = WalkFitness::kDistance;  ///< walk: the global fitness
   bool stop_at_target = true;  ///< end the run at the first round whose best reaches the target
   /// The errors are averaged over this last stretch of each run (at most the whole run; 0: the
   /// last step only, the literal "final angle" of SPEC §7.2).
@@ -172,7 +192,7 @@ RobotEvolutionResult RunRobotEvolution(const RobotEvolutionSpec& spec, int worke
 ItemFn RobotTrialItem(const RobotEvolutionSpec& spec);
 /// A trial as numbers (kRobotTrialNumbers of them) and back, bit for bit. DecodeTrial throws
 /// std::invalid_argument for a vector of another size.
-inline constexpr std::size_t kRobotTrialNumbers = 4 + 2 * kJointCount;
+inline constexpr std::size_t kRobotTrialNumbers = 6 + 2 * kJointCount;
 ItemData EncodeTrial(const RobotTrial& trial);
 RobotTrial DecodeTrial(const ItemData& numbers);
 

@@ -125,6 +125,7 @@ export const JOB_KINDS = {
       { name: 'seed', label: 'Seed', type: 'integer', default: 1, min: 0 },
       { name: 'init', label: 'Starting models (model:ID, comma-separated; empty: random)', type: 'refs', default: [] },
       { name: 'target', label: 'Target (empty: 0.9 standing, 0.5 of the PID walk)', type: 'number', default: null, optional: true, min: 0, max: 1000000 },
+      { name: 'walk_fitness', label: 'Walking fitness', type: 'select', default: 'distance', options: ['distance', 'upright'], when: { task: 'walk' } },
       { name: 'stop_at_target', label: 'Stop at the target', type: 'bool', default: true },
       { name: 'crossover', label: 'Crossover', type: 'select', default: 'blend', options: ['blend', 'mean', 'column', 'row', 'any'], when: { optimizer: 'study-ga' } },
       { name: 'population', label: 'Population (0: the optimiser\'s)', type: 'integer', default: 0, min: 0, max: 100000, when: { optimizer: ['cmaes', 'de'] } },

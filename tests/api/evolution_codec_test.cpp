@@ -64,6 +64,7 @@ TEST(EvolutionCodec, SpecRoundTripsWithItsStartingModels) {
   spec.ga.freeze_at = 0.8;
   spec.ga.mutation = MutationDraw::kFloored;
   spec.scenario.preset = "study";
+  spec.walk_fitness = WalkFitness::kUpright;
   spec.init[spec.joints[1]] = {RandomLcnnModel(spec.random_shape, spec.joints[1], 3),
                                RandomLcnnModel(spec.random_shape, spec.joints[1], 4)};
   const nlohmann::json j = ToJson(spec);
@@ -72,6 +73,7 @@ TEST(EvolutionCodec, SpecRoundTripsWithItsStartingModels) {
   EXPECT_EQ(back.task, EvolutionTask::kWalk);
   EXPECT_EQ(back.joints, spec.joints);
   EXPECT_EQ(back.ga.crossover, Crossover::kAny);
+  EXPECT_EQ(back.walk_fitness, WalkFitness::kUpright);
   EXPECT_EQ(*back.ga.freeze_at, 0.8);
   ASSERT_EQ(back.init.at(spec.joints[1]).size(), 2u);
   EXPECT_EQ(back.init.at(spec.joints[1])[1].net.params(),
@@ -82,6 +84,13 @@ TEST(EvolutionCodec, SpecRoundTripsWithItsStartingModels) {
   bad = j;
   bad["optimizer"] = "pso";
   EXPECT_THROW(RobotEvolutionSpecFromJson(bad), CodecError);
+  bad = j;
+  bad["walk_fitness"] = "speed";
+  EXPECT_THROW(RobotEvolutionSpecFromJson(bad), CodecError);
+  // A spec saved before walk_fitness existed ran (and resumes with) the distance fitness.
+  nlohmann::json old = j;
+  old.erase("walk_fitness");
+  EXPECT_EQ(RobotEvolutionSpecFromJson(old).walk_fitness, WalkFitness::kDistance);
   spec.score = [](const RobotTrial&, const RobotReference&, const std::vector<int>& joints) {
     return RobotScore{0.0, std::vector<double>(joints.size(), 0.0)};
   };

@@ -220,8 +220,14 @@ run study trainsize --data rec.csv --sizes 100000 --seeds 1 --epochs 1
 check "study with more rows than the data exits 2" test "$rc" -eq 2
 
 # --- bench -------------------------------------------------------------------------------------
-run bench --seconds 0.5 --lcnn-epochs 5 --server-sessions 2 --frame-sessions 1 --server-seconds 1 --json
+run bench --seconds 0.5 --lcnn-epochs 5 --server-sessions 2 --frame-sessions 1 --server-seconds 1 \
+  --evolve-walks 2 --json
 check "bench exits 0" test "$rc" -eq 0
+check "bench JSON has an evolve entry: 20 s walks per second on 1 and 2 workers" python3 -c '
+import json, sys
+e = json.load(open("out.txt"))["evolve"]
+sys.exit(e["walks"] != 2 or not e["walks_per_s_1_worker"] > 0 or not e["walks_per_s_2_workers"] > 0
+         or abs(e["speedup_2_workers"] - e["walks_per_s_2_workers"] / e["walks_per_s_1_worker"]) > 1e-9)'
 check "bench JSON has per-solver figures, an lcnn and a server entry" python3 -c '
 import json, sys
 d = json.load(open("out.txt"))
@@ -288,6 +294,15 @@ check "evolve --optimizer cmaes exits 0" test "$rc" -eq 0
 run evolve --task walk --joints leg1.hip1,leg1.hip2 --seconds 0.6 --generations 2 --no-stop \
   --out walk
 check "evolve --task walk exits 0" test "$rc" -eq 0
+run evolve --task walk --joints leg1.hip1,leg1.hip2 --seconds 0.6 --generations 2 --no-stop \
+  --walk-fitness upright --out walk_up
+check "evolve --walk-fitness upright: best fitness = distance before a fall x time share" \
+  python3 -c '
+import json, sys
+d = json.load(open("walk_up/summary.json"))
+t = d["best_trial"]
+want = t["upright_distance_m"] * t["upright_s"] / t["seconds_run"]
+sys.exit(not (d["spec"]["walk_fitness"] == "upright" and abs(d["best_fitness"] - want) < 1e-12))'
 # Ctrl-C: a checkpoint, exit 1, a message saying how to resume.
 "$HEXAPOD" "${evo[@]}" --generations 1000000 --checkpoint-every 1 --out intr >out.txt 2>err.txt &
 pid=$!
@@ -315,6 +330,7 @@ bad_evolve "non-LCNN controller" "controller" --task stand --controller pid --ou
 bad_evolve "no --out" "--out" --task stand
 bad_evolve "unknown joint" "leg9" --task stand --joints leg9.hip1 --out badevo
 bad_evolve "missing --init directory" "nowhere" --task stand --init nowhere --out badevo
+bad_evolve "unknown walking fitness" "walk-fitness" --task walk --walk-fitness speed --out badevo
 bad_evolve "--init without the joint's model" "no model for leg1.hip1" --task stand \
   --joints leg1.hip1 --init evo4 --out badevo
 bad_evolve "resume without a checkpoint" "checkpoint" --resume badevo
@@ -450,7 +466,8 @@ touch not_a_dir
 run render --seconds 0.1 --out not_a_dir
 check "render --out on a file exits 2" test "$rc" -eq 2
 check "render --out on a file names it" grep -q 'not a directory' err.txt
-run bench --seconds 0.1 --solver step --lcnn-epochs 0 --server-sessions 0 --render-frames 5 --json
+run bench --seconds 0.1 --solver step --lcnn-epochs 0 --server-sessions 0 --render-frames 5 \
+  --evolve-walks 0 --json
 check "bench --render-frames exits 0" test "$rc" -eq 0
 check "bench JSON has a render entry" python3 -c '
 import json, sys

@@ -209,5 +209,53 @@ TEST(RobotEvolution, DefaultScoreRules) {
   EXPECT_DOUBLE_EQ(DefaultRobotScore(EvolutionTask::kWalk, t, {}, {3}).global, -1.0);
 }
 
+TEST(RobotEvolution, UprightWalkFitnessCountsOnlyTheDistanceBeforeAFall) {
+  RobotTrial t;
+  t.distance_m = 7.9;  // tumbled forward
+  t.upright_distance_m = 2.0;
+  t.seconds_run = 20.0;
+  t.upright_s = 5.0;
+  t.fell = true;
+  EXPECT_DOUBLE_EQ(DefaultRobotScore(EvolutionTask::kWalk, t, {}, {3}).global, 3.95);
+  RobotReference pid;
+  pid.pid.sub_fitness.fill(1.0);
+  t.sub_fitness.fill(1.0);
+  const RobotScore up = DefaultRobotScore(EvolutionTask::kWalk, t, pid, {3}, WalkFitness::kUpright);
+  EXPECT_DOUBLE_EQ(up.global, 0.5);
+  EXPECT_DOUBLE_EQ(up.joints.at(0), 0.25);  // the joints' fitness scaled by the same share
+  EXPECT_DOUBLE_EQ(DefaultRobotScore(EvolutionTask::kWalk, t, pid, {3}).joints.at(0), 0.5);
+  t.fell = false;
+  t.upright_distance_m = t.distance_m = 1.5;
+  t.upright_s = t.seconds_run;
+  EXPECT_DOUBLE_EQ(
+      DefaultRobotScore(EvolutionTask::kWalk, t, {}, {3}, WalkFitness::kUpright).global, 1.5);
+  EXPECT_EQ(ParseWalkFitness(WalkFitnessName(WalkFitness::kUpright)), WalkFitness::kUpright);
+  EXPECT_THROW(ParseWalkFitness("speed"), std::invalid_argument);
+}
+
+TEST(RobotEvolution, TrialMeasuresTheDistanceUpToTheFirstFall) {
+  // Every joint limp on a zero network: the robot drops onto its body at once.
+  RobotEvolutionSpec spec;
+  spec.task = EvolutionTask::kWalk;
+  spec.seconds = 1.0;
+  std::vector<LcnnModel> limp;
+  for (int j = 0; j < kJointCount; ++j) {
+    LcnnModel m = RandomLcnnModel(spec.random_shape, j, 1);
+    m.net.params().setZero();
+    limp.push_back(m);
+  }
+  const RobotTrial fallen = RunRobotTrial(spec, limp);
+  ASSERT_TRUE(fallen.fell);
+  EXPECT_NE(fallen.upright_distance_m, fallen.distance_m);
+  EXPECT_LT(std::abs(fallen.upright_distance_m), 0.05);
+  EXPECT_LT(fallen.upright_s, 0.5);
+  EXPECT_EQ(fallen.seconds_run, 1.0);
+  // The PID walk does not fall: all of its distance counts.
+  const RobotTrial pid = RunRobotTrial(spec, {});
+  ASSERT_FALSE(pid.fell);
+  EXPECT_EQ(pid.upright_distance_m, pid.distance_m);
+  EXPECT_EQ(pid.upright_s, 1.0);
+}
+
 }  // namespace
 }  // namespace hexapod

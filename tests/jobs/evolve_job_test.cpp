@@ -144,6 +144,7 @@ TEST_F(EvolveJobTest, TheTaskDefaultsAreTheSimDefaults) {
   EXPECT_EQ(p["checkpoint_every"]["default"], sim.checkpoint_every);
   EXPECT_EQ(p["stop_at_target"]["default"], sim.stop_at_target);
   EXPECT_EQ(p["crossover"]["default"], std::string(CrossoverName(sim.ga.crossover)));
+  EXPECT_EQ(p["walk_fitness"]["default"], std::string(WalkFitnessName(sim.walk_fitness)));
   EXPECT_EQ(p["generations"]["default"], 3000);
 }
 
