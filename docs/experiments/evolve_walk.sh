@@ -9,6 +9,8 @@
 #      and the imitation networks; 800 generations of one 20 s robot each, scored by the
 #      upright walking fitness (distance before the first fall × the share of the run before
 #      it, every joint's fitness scaled the same way); the best robot's networks are the result.
+#      Seeds 1, 2 and 3 all reach the goal (2.09, 5.92 and 5.09 m); seed 2's robot is the one
+#      that also walks on without a fall for 40 s (docs/evolution.md).
 # Everything is seeded and the solver is ODE's exact dWorldStep: the same build gives the same
 # files. ≈ 10 min on the shared 2-core machine (docs/evolution.md).
 # Usage: docs/experiments/evolve_walk.sh [HEXAPOD] [OUT_DIR] [STAND_MODELS_DIR]
@@ -25,7 +27,7 @@ mkdir -p "$out"
 
 "$hexapod" evolve --task walk --walk-fitness upright --controller lcnn --joints all \
   --optimizer study-ga --init "$stand" --init "$out/imitation" --generations 800 --no-stop \
-  --seconds 20 --seed 1 --workers 2 --out "$out/evolve" --picture "$out/evolve.png"
+  --seconds 20 --seed 2 --workers 2 --out "$out/evolve" --picture "$out/evolve.png"
 python3 - "$out/evolve/summary.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
