@@ -35,7 +35,7 @@ struct BenchOptions {
   double server_seconds = 10.0;
   int frame_sessions = 10;
   double frame_fps = 15.0;
-  int evolve_walks = 8;
+  int evolve_walks = 16;
 };
 
 struct LcnnFigures {
@@ -199,11 +199,19 @@ int RunBench(const BenchOptions& o) {
         {"train_s", f.train_s},       {"train_epochs", f.epochs}, {"train_rows", f.rows}};
   }
   if (o.evolve_walks > 0) {
-    const EvolveFigures one = MeasureEvolve(o.evolve_walks, 1);
-    const EvolveFigures two = MeasureEvolve(o.evolve_walks, 2);
+    // Best of three alternating rounds: this VM's speed drifts by tens of percent over a
+    // minute, which one round of each would read as a speed-up or a slow-down.
+    EvolveFigures one, two;
+    for (int round = 0; round < 3; ++round) {
+      const EvolveFigures a = MeasureEvolve(o.evolve_walks, 1);
+      const EvolveFigures b = MeasureEvolve(o.evolve_walks, 2);
+      if (a.walks_per_s > one.walks_per_s) one = a;
+      if (b.walks_per_s > two.walks_per_s) two = b;
+    }
     doc["evolve"] = {{"walks", o.evolve_walks},
                      {"walk_seconds", 20.0},
                      {"joints_on_lcnn", kJointCount},
+                     {"rounds", 3},
                      {"walks_per_s_1_worker", one.walks_per_s},
                      {"walks_per_s_2_workers", two.walks_per_s},
                      {"speedup_2_workers", two.walks_per_s / one.walks_per_s}};
