@@ -1,12 +1,15 @@
 // Fixed-function OpenGL on OSMesa: the only file of the project that includes GL.
 //
-// What a frame costs on llvmpipe (measured while choosing): every triangle (set-up, binning)
-// and every textured or fogged pixel, far more than plain shading. So: the robot, its shadow,
-// the arrows and the ghost are one batched draw each of coarse meshes transformed on the CPU;
-// the ground is a small patch of checker squares fading into a horizon-coloured haze through
-// vertex colours (no texture, no fog); terrain is display lists in tiles, culled to the view,
-// coarser far away, fogged only beyond the fog's start; opaque parts are drawn nearest first so
-// that hidden pixels fail the depth test early.
+// What a frame costs on llvmpipe (measured while choosing, in instructions with callgrind):
+// every triangle (clipping, set-up, binning, the blocks along its edges), every layer of pixels
+// (≈ 35–50 instructions a pixel), the depth and stencil buffers where they are on, and fog. So:
+// the robot and the arrows are one batched draw each of coarse meshes transformed on the CPU,
+// the shadow a few flat outlines; the ground is a textured checker patch (five quads) fading into
+// a horizon-coloured haze through vertex colours, no fog; terrain is display lists in tiles,
+// culled to the view, coarser far away, fogged only beyond the fog's start. On flat ground seen
+// from above, the ground and what lies on it are drawn first without the depth test and the
+// robot over them; elsewhere opaque parts are drawn nearest first so that hidden pixels fail
+// the depth test early.
 
 #include "sim/render/osmesa_renderer.hpp"
 
@@ -215,6 +218,24 @@ struct Batch {
     for (const GLuint i : mesh.index) index.push_back(base + i);
   }
 
+  /// A convex polygon (`ring` indexes `points`, in order) as a fan of triangles, unlit: for
+  /// positions-only draws.
+  void AddFan(const std::vector<Vector3d>& points, const std::vector<int>& ring) {
+    if (ring.size() < 3) return;
+    const auto base = static_cast<GLuint>(position.size() / 3);
+    for (const int i : ring) {
+      const Vector3d& p = points[i];
+      position.insert(position.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                       static_cast<float>(p.z())});
+      normal.insert(normal.end(), {0.0f, 0.0f, 1.0f});
+      rgba.insert(rgba.end(), {0, 0, 0, 255});
+    }
+    for (std::size_t k = 1; k + 1 < ring.size(); ++k) {
+      index.insert(index.end(),
+                   {base, base + static_cast<GLuint>(k), base + static_cast<GLuint>(k + 1)});
+    }
+  }
+
   /// One draw call. `lit`: with normals and per-vertex colours; otherwise positions only, in the
   /// colour in force.
   void Draw(bool lit) const {
@@ -250,42 +271,105 @@ Affine3d PoseTransform(const SegmentPose& pose) {
 
 Affine3d Scaling(double x, double y, double z) { return Affine3d(Eigen::Scaling(x, y, z)); }
 
-// A solid into a batch, its radius scaled by `radius_scale` (the ghost is thinner).
-void AddSolid(Batch& batch, const SolidMeshes& meshes, const Solid& solid, Rgb colour,
-              std::uint8_t alpha = 255, double radius_scale = 1.0) {
+// The unit meshes a solid is made of, each with where it goes, handed to `part(mesh, transform)`;
+// the radius scaled by `radius_scale` (the ghost is thinner).
+void ForEachPart(const SolidMeshes& meshes, const Solid& solid, double radius_scale,
+                 const auto& part) {
   const Shape& s = solid.shape;
   const Affine3d pose = PoseTransform(solid.pose);
   const double r = s.radius_m * radius_scale;
   switch (s.kind) {
     case ShapeKind::kBox: {
       static const Mesh cube = CubeMesh();
-      batch.Add(cube, pose * Scaling(s.box_m.x(), s.box_m.y(), s.box_m.z()), colour, alpha);
+      part(cube, pose * Scaling(s.box_m.x(), s.box_m.y(), s.box_m.z()));
       break;
     }
     case ShapeKind::kCylinder:
-      batch.Add(s.radius_m > 0.1 ? meshes.body : meshes.cylinder, pose * Scaling(r, r, s.length_m),
-                colour, alpha);
+      part(s.radius_m > 0.1 ? meshes.body : meshes.cylinder, pose * Scaling(r, r, s.length_m));
       break;
     case ShapeKind::kCapsule: {
       const double straight = s.length_m - 2.0 * s.radius_m;
-      if (straight > 1e-9) batch.Add(meshes.tube, pose * Scaling(r, r, straight), colour, alpha);
+      if (straight > 1e-9) part(meshes.tube, pose * Scaling(r, r, straight));
       const double half = 0.5 * std::max(0.0, straight);
-      batch.Add(meshes.hemisphere, pose * Eigen::Translation3d(0, 0, half) * Scaling(r, r, r),
-                colour, alpha);
+      part(meshes.hemisphere, pose * Eigen::Translation3d(0, 0, half) * Scaling(r, r, r));
       // The other end turned over (a rotation: mirroring would turn the faces inside out).
-      batch.Add(meshes.hemisphere,
-                pose * Eigen::Translation3d(0, 0, -half) *
-                    Eigen::AngleAxisd(kPi, Vector3d::UnitX()) * Scaling(r, r, r),
-                colour, alpha);
+      part(meshes.hemisphere, pose * Eigen::Translation3d(0, 0, -half) *
+                                  Eigen::AngleAxisd(kPi, Vector3d::UnitX()) * Scaling(r, r, r));
       break;
     }
   }
 }
 
+// A solid into a batch.
+void AddSolid(Batch& batch, const SolidMeshes& meshes, const Solid& solid, Rgb colour,
+              std::uint8_t alpha = 255, double radius_scale = 1.0) {
+  ForEachPart(meshes, solid, radius_scale,
+              [&](const Mesh& mesh, const Affine3d& t) { batch.Add(mesh, t, colour, alpha); });
+}
+
+/// The plane n·p + d = 0 (n unit) a shadow falls on.
+struct Plane {
+  Vector3d n = Vector3d::UnitZ();
+  double d = 0.0;
+};
+
+/// Work space of AddShadow, kept from frame to frame so that it allocates nothing.
+struct ShadowScratch {
+  std::vector<Vector3d> points;       // on the plane
+  std::vector<Eigen::Vector2d> flat;  // the same in the plane's own coordinates
+  std::vector<int> order, hull;
+};
+
+// A solid's shadow on `plane` along the light `l`: its vertices moved along l onto the plane,
+// and their convex hull as a fan of triangles. Every solid is convex, so the hull is exactly the
+// flattened solid's outline, in one layer of a few triangles (flattening the whole mesh cost
+// ≈ 6 % of a frame's instructions more: llvmpipe pays per triangle).
+void AddShadow(Batch& shadow, const SolidMeshes& meshes, const Solid& solid, const Plane& plane,
+               const Vector3d& l, ShadowScratch& s) {
+  s.points.clear();
+  ForEachPart(meshes, solid, 1.0, [&](const Mesh& mesh, const Affine3d& t) {
+    for (const Vector3d& v : mesh.position) {
+      const Vector3d p = t * v;
+      s.points.push_back(p - l * ((plane.n.dot(p) + plane.d) / plane.n.dot(l)));
+    }
+  });
+  // Andrew's monotone chain in the plane's coordinates (u × v = n: counter-clockwise seen from
+  // the side n points to).
+  const Vector3d u = plane.n.unitOrthogonal(), v = plane.n.cross(u);
+  s.flat.clear();
+  s.order.clear();
+  for (const Vector3d& p : s.points) {
+    s.order.push_back(static_cast<int>(s.flat.size()));
+    s.flat.emplace_back(u.dot(p), v.dot(p));
+  }
+  std::sort(s.order.begin(), s.order.end(), [&](int a, int b) {
+    return s.flat[a].x() < s.flat[b].x() ||
+           (s.flat[a].x() == s.flat[b].x() && s.flat[a].y() < s.flat[b].y());
+  });
+  const auto turns_left = [&](int a, int b, int c) {
+    const Eigen::Vector2d ab = s.flat[b] - s.flat[a], ac = s.flat[c] - s.flat[a];
+    return ab.x() * ac.y() - ab.y() * ac.x() > 1e-12;
+  };
+  s.hull.clear();
+  for (int pass = 0; pass < 2; ++pass) {  // the lower chain, then the upper
+    const std::size_t start = s.hull.size();
+    for (std::size_t k = 0; k < s.order.size(); ++k) {
+      const int i = pass == 0 ? s.order[k] : s.order[s.order.size() - 1 - k];
+      while (s.hull.size() >= start + 2 &&
+             !turns_left(s.hull[s.hull.size() - 2], s.hull.back(), i)) {
+        s.hull.pop_back();
+      }
+      s.hull.push_back(i);
+    }
+    s.hull.pop_back();  // each chain's last point starts the other
+  }
+  shadow.AddFan(s.points, s.hull);
+}
+
 // The ground's colours fade with the distance from the robot (the patch's centre): the checker
 // squares into their mean colour from kFadeStartM to the patch's edge, then that into the
-// horizon colour (where it meets the sky) by kHorizonM. Colours per vertex, no fog and no
-// texture: on llvmpipe both cost per pixel, and the ground is most of the picture.
+// horizon colour (where it meets the sky) by kHorizonM. Faded by vertex colours, no fog: on
+// llvmpipe fog costs per pixel, and the ground is most of the picture.
 constexpr double kFadeStartM = 3.5;
 constexpr double kHorizonM = 40.0;
 
@@ -310,20 +394,73 @@ void FadedVertex(Rgb base, double x, double y) {
   glVertex3d(x, y, 0.0);
 }
 
-// Checker squares around the origin on z = 0 (square (i, j) dark when i + j is odd).
-void EmitChecker() {
+// A vertex of the checker patch: the mean colour, and in alpha how much of the checker texture
+// shows (all of it up to kFadeStartM from the centre, none at the patch's edge; square rings).
+void CheckerVertex(double x, double y) {
+  const double edge = kCheckerHalfCells * kCheckerM;
+  const double r = std::max(std::abs(x), std::abs(y));
+  const Rgb mean = GroundMeanColour();
+  const double shown = 1.0 - std::clamp((r - kFadeStartM) / (edge - kFadeStartM), 0.0, 1.0);
+  glColor4d(mean.r / 255.0, mean.g / 255.0, mean.b / 255.0, shown);
+  glTexCoord2d(x / (2.0 * kCheckerM), y / (2.0 * kCheckerM));
+  glVertex3d(x, y, 0.0);
+}
+
+// The checker squares around the origin on z = 0 (square (i, j) dark when i + j is odd): the
+// 2×2-texel texture of MakeCheckerTexture repeating every two squares, on five quads: the centre
+// square, then the fading ring around it. Within each quad of the ring the distance
+// max(|x|, |y|) is linear, so interpolated vertex alphas fade it exactly. The 576 squares as
+// quads of their own (1,152 triangles, each clipped, set up and binned, with the blocks along
+// every edge shaded twice) took a third of a frame's instructions, the textured quads a quarter;
+// in wall-clock time the two measured about even.
+void EmitCheckerCentre() {  // texels only: drawn with GL_REPLACE
+  const double a = kFadeStartM;
   glBegin(GL_QUADS);
-  for (int i = -kCheckerHalfCells; i < kCheckerHalfCells; ++i) {
-    for (int j = -kCheckerHalfCells; j < kCheckerHalfCells; ++j) {
-      const Rgb c = ((i + j) & 1) != 0 ? kGroundDarkColour : kGroundLightColour;
-      const double x = i * kCheckerM, y = j * kCheckerM;
-      FadedVertex(c, x, y);
-      FadedVertex(c, x + kCheckerM, y);
-      FadedVertex(c, x + kCheckerM, y + kCheckerM);
-      FadedVertex(c, x, y + kCheckerM);
-    }
+  CheckerVertex(-a, -a);
+  CheckerVertex(a, -a);
+  CheckerVertex(a, a);
+  CheckerVertex(-a, a);
+  glEnd();
+}
+
+void EmitCheckerRing() {  // texels blended with the mean colour: GL_COMBINE
+  const double a = kFadeStartM, b = kCheckerHalfCells * kCheckerM;
+  const double corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  glBegin(GL_QUADS);
+  for (int side = 0; side < 4; ++side) {
+    const double* p = corners[side];
+    const double* q = corners[(side + 1) % 4];
+    CheckerVertex(a * p[0], a * p[1]);
+    CheckerVertex(b * p[0], b * p[1]);
+    CheckerVertex(b * q[0], b * q[1]);
+    CheckerVertex(a * q[0], a * q[1]);
   }
   glEnd();
+}
+
+// The checker's texture, and how it meets the vertex colour: texel·α + mean·(1 − α).
+GLuint MakeCheckerTexture() {
+  const Rgb l = kGroundLightColour, d = kGroundDarkColour;
+  const std::uint8_t texels[] = {l.r, l.g, l.b, d.r, d.g, d.b, d.r, d.g, d.b, l.r, l.g, l.b};
+  GLuint texture = 0;
+  glGenTextures(1, &texture);
+  glBindTexture(GL_TEXTURE_2D, texture);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB, 2, 2, 0, GL_RGB, GL_UNSIGNED_BYTE, texels);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_COMBINE);
+  glTexEnvi(GL_TEXTURE_ENV, GL_COMBINE_RGB, GL_INTERPOLATE);
+  glTexEnvi(GL_TEXTURE_ENV, GL_SOURCE0_RGB, GL_TEXTURE);
+  glTexEnvi(GL_TEXTURE_ENV, GL_OPERAND0_RGB, GL_SRC_COLOR);
+  glTexEnvi(GL_TEXTURE_ENV, GL_SOURCE1_RGB, GL_PRIMARY_COLOR);
+  glTexEnvi(GL_TEXTURE_ENV, GL_OPERAND1_RGB, GL_SRC_COLOR);
+  glTexEnvi(GL_TEXTURE_ENV, GL_SOURCE2_RGB, GL_PRIMARY_COLOR);
+  glTexEnvi(GL_TEXTURE_ENV, GL_OPERAND2_RGB, GL_SRC_ALPHA);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  return texture;
 }
 
 // Lines every metre over the checker squares, fading with them: each line in three pieces
@@ -376,16 +513,25 @@ void EmitFarGround() {
   glEnd();
 }
 
-// The projection of everything onto the plane n·p + d = 0 along the (directional) light l:
-// M = (n·l) I − L Pᵀ with P = (n, d), L = (l, 0). Column-major.
-Eigen::Matrix4d ShadowMatrix(const Vector3d& n, double d, const Vector3d& l) {
-  const Eigen::Vector4d plane(n.x(), n.y(), n.z(), d);
-  const Eigen::Vector4d light(l.x(), l.y(), l.z(), 0.0);
-  return plane.dot(light) * Eigen::Matrix4d::Identity() - light * plane.transpose();
-}
-
 double GroundHeight(const Scene& scene, double x, double y) {
   return scene.terrain ? scene.terrain->HeightAt(x, y) : 0.0;
+}
+
+// The plane the robot's shadow falls on: the tangent of the ground under the body (flat: z = 0),
+// lifted a little above it (a shadow exactly on the ground would fight it in depth).
+Plane ShadowPlane(const Scene& scene) {
+  const Vector3d& body = scene.robot.body.pose.position;
+  constexpr double e = 0.3;
+  const auto slope = [&](double dx, double dy) {
+    return (GroundHeight(scene, body.x() + dx, body.y() + dy) -
+            GroundHeight(scene, body.x() - dx, body.y() - dy)) /
+           (2 * e);
+  };
+  Plane plane;
+  plane.n = Vector3d(-slope(e, 0.0), -slope(0.0, e), 1.0).normalized();
+  plane.d = -plane.n.dot(Vector3d(body.x(), body.y(), GroundHeight(scene, body.x(), body.y()))) -
+            kShadowLiftM;
+  return plane;
 }
 
 Rgb Scaled(Rgb c, float k) {
@@ -558,8 +704,9 @@ struct OsMesaRenderer::Impl {
   const Mesh cone = ConeMesh(kLimbSides);
   // This frame's batches, one draw call each.
   Batch robot, glowing_feet, arrows, shadow, ghost;
+  ShadowScratch shadow_scratch;
 
-  GLuint checker = 0, grid_lines = 0, far_ground = 0;
+  GLuint checker_centre = 0, checker_ring = 0, grid_lines = 0, far_ground = 0, checker_texture = 0;
 
   // Terrain meshes for the last few terrains drawn: a render thread may draw the sessions of
   // several terrains in turn, and building a height field costs tens of ms.
@@ -594,7 +741,9 @@ struct OsMesaRenderer::Impl {
   }
 
   void InitGl() {
-    checker = Compile([] { EmitChecker(); });
+    checker_texture = MakeCheckerTexture();
+    checker_centre = Compile([] { EmitCheckerCentre(); });
+    checker_ring = Compile([] { EmitCheckerRing(); });
     grid_lines = Compile([] { EmitGridLines(); });
     far_ground = Compile([] { EmitFarGround(); });
 
@@ -668,16 +817,27 @@ struct OsMesaRenderer::Impl {
 
   // The ground around the robot (shifted by whole metres, so the squares stay put): checker
   // squares fading out, the far ground fading into the horizon, the metre lines. Unlit: facing
-  // straight up, the ground's lighting is exactly 1.
-  void DrawGround(const Scene& scene, const Vector3d& centre) const {
+  // straight up, the ground's lighting is exactly 1. `depth_tested`: drawn with the depth test
+  // on (else in the order given, over what is there).
+  void DrawGround(const Scene& scene, const Vector3d& centre, bool depth_tested) const {
     const double z = scene.terrain ? scene.terrain->plane_z_m : 0.0;
     glDisable(GL_LIGHTING);
     glPushMatrix();
     glTranslated(std::floor(centre.x()), std::floor(centre.y()), z);
     // Pushed back a little so that lines, shadows and the trail drawn on it always win.
-    glEnable(GL_POLYGON_OFFSET_FILL);
-    glPolygonOffset(1.0f, 1.0f);
-    glCallList(checker);
+    if (depth_tested) {
+      glEnable(GL_POLYGON_OFFSET_FILL);
+      glPolygonOffset(1.0f, 1.0f);
+    }
+    // The checker: the texels alone in the centre (the cheapest texturing: no colour to
+    // interpolate or mix in), blended with the mean colour in the fading ring.
+    glBindTexture(GL_TEXTURE_2D, checker_texture);
+    glEnable(GL_TEXTURE_2D);
+    glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_REPLACE);
+    glCallList(checker_centre);
+    glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_COMBINE);
+    glCallList(checker_ring);
+    glDisable(GL_TEXTURE_2D);
     glCallList(far_ground);
     glDisable(GL_POLYGON_OFFSET_FILL);
     glCallList(grid_lines);
@@ -773,11 +933,12 @@ struct OsMesaRenderer::Impl {
   // This frame's batches: the robot, its lit feet, its force arrows, its shadow and its ghost.
   void BuildBatches(const Scene& scene) {
     for (Batch* b : {&robot, &glowing_feet, &arrows, &shadow, &ghost}) b->Clear();
+    const Plane plane = ShadowPlane(scene);
     AddSolid(robot, fine, scene.robot.body, kBodyColour);
-    AddSolid(shadow, coarse, scene.robot.body, kBodyColour);
+    AddShadow(shadow, coarse, scene.robot.body, plane, kKeyLight, shadow_scratch);
     for (int j = 0; j < kJointCount; ++j) {
       AddSolid(robot, fine, scene.robot.segments[j], ColourOf(scene.controller[j]));
-      AddSolid(shadow, coarse, scene.robot.segments[j], kBodyColour);
+      AddShadow(shadow, coarse, scene.robot.segments[j], plane, kKeyLight, shadow_scratch);
     }
     for (int leg = 0; leg < kLegCount; ++leg) {
       // A ball on the centre of the tibia's rounded end.
@@ -833,23 +994,9 @@ struct OsMesaRenderer::Impl {
     arrows.Draw(true);
   }
 
-  // The robot flattened onto the ground under it along the key light, each pixel darkened once
-  // (the stencil keeps overlapping parts from darkening twice).
-  void DrawShadow(const Scene& scene) const {
-    const Vector3d& body = scene.robot.body.pose.position;
-    const double h = GroundHeight(scene, body.x(), body.y());
-    // The local ground plane: the tangent of the terrain under the body (flat: z = 0).
-    constexpr double e = 0.3;
-    const Vector3d n = Vector3d(-(GroundHeight(scene, body.x() + e, body.y()) -
-                                  GroundHeight(scene, body.x() - e, body.y())) /
-                                    (2 * e),
-                                -(GroundHeight(scene, body.x(), body.y() + e) -
-                                  GroundHeight(scene, body.x(), body.y() - e)) /
-                                    (2 * e),
-                                1.0)
-                           .normalized();
-    // Lifted a little above the ground: a flattened solid is no exact plane in depth.
-    const double d = -n.dot(Vector3d(body.x(), body.y(), h)) - kShadowLiftM;
+  // The robot's shadow (built flat on the ground in BuildBatches), each pixel darkened once: the
+  // stencil keeps the overlapping outlines of neighbouring parts from darkening twice.
+  void DrawShadow() const {
     glDisable(GL_LIGHTING);
     glEnable(GL_BLEND);
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
@@ -857,12 +1004,8 @@ struct OsMesaRenderer::Impl {
     glStencilFunc(GL_EQUAL, 0, 0xff);
     glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
     glDepthMask(GL_FALSE);
-    glPushMatrix();
-    const Eigen::Matrix4d m = ShadowMatrix(n, d, kKeyLight);
-    glMultMatrixd(m.data());
     glColor4f(0.0f, 0.0f, 0.0f, kShadowAlpha);
     shadow.Draw(false);
-    glPopMatrix();
     glDepthMask(GL_TRUE);
     glDisable(GL_STENCIL_TEST);
     glDisable(GL_BLEND);
@@ -916,16 +1059,31 @@ struct OsMesaRenderer::Impl {
     glFogf(GL_FOG_START, static_cast<float>(fog_start_m));
     glFogf(GL_FOG_END, static_cast<float>(fog_start_m + kFogDepthM));
 
-    // Opaque parts nearest first (the robot, the terrain, then the ground under both), so that
-    // hidden pixels fail the depth test before they are shaded; then what lies on the ground
-    // (trail, shadow), and what is translucent.
-    glEnable(GL_CULL_FACE);
-    DrawRobot();
-    glDisable(GL_CULL_FACE);
-    DrawTerrain(scene, view.target, projection * view_matrix);
-    DrawGround(scene, view.target);
-    DrawTrail(scene);
-    DrawShadow(scene);
+    if (!scene.terrain && view.eye.z() > 0.0) {
+      // Flat ground seen from above, the usual view: the ground and what lies on it (trail,
+      // shadow) hide nothing, so they go first without the depth test (llvmpipe then leaves the
+      // depth buffer alone for most of the picture: ≈ 7 % of a frame), and the robot over them,
+      // depth-tested against itself only. A foot sunk a few millimetres shows through.
+      glDisable(GL_DEPTH_TEST);
+      DrawGround(scene, view.target, false);
+      DrawTrail(scene);
+      DrawShadow();
+      glEnable(GL_DEPTH_TEST);
+      glEnable(GL_CULL_FACE);
+      DrawRobot();
+      glDisable(GL_CULL_FACE);
+    } else {
+      // Terrain, or an eye under the ground: opaque parts nearest first (the robot, the terrain,
+      // then the ground under both), so that hidden pixels fail the depth test before they are
+      // shaded; then what lies on the ground (trail, shadow).
+      glEnable(GL_CULL_FACE);
+      DrawRobot();
+      glDisable(GL_CULL_FACE);
+      DrawTerrain(scene, view.target, projection * view_matrix);
+      DrawGround(scene, view.target, true);
+      DrawTrail(scene);
+      DrawShadow();
+    }
     DrawTranslucent();
     glDisable(GL_LIGHTING);
 

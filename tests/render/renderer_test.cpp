@@ -110,6 +110,32 @@ TEST_F(OsMesaRendererTest, DrawsTheTrailOnTheGround) {
       << "the trail is a thin line";
 }
 
+TEST_F(OsMesaRendererTest, TheShadowDarkensTheGroundOnceBesideTheRobot) {
+  const Scene scene = StandingScene();
+  const CameraView view = ViewOf(top_, scene.robot.body.pose);
+  const ImageView image = renderer_.Render(scene, top_, size_);
+  // The ground colours under one and under two layers of the shadow (black at alpha 0.35).
+  const auto is = [](Rgba got, Rgb ground, double k) {
+    return std::abs(got.r - k * ground.r) <= 3 && std::abs(got.g - k * ground.g) <= 3 &&
+           std::abs(got.b - k * ground.b) <= 3;
+  };
+  int once = 0, twice = 0;
+  const Vector3d c = scene.robot.body.pose.position;
+  for (double x = -0.6; x <= 0.6; x += 0.01) {
+    for (double y = -0.6; y <= 0.6; y += 0.01) {
+      const Rgba p = PixelAt(image, view, {c.x() + x, c.y() + y, 0.0});
+      for (const Rgb ground : {kGroundLightColour, kGroundDarkColour}) {
+        once += is(p, ground, 0.65) ? 1 : 0;
+        twice += is(p, ground, 0.65 * 0.65) ? 1 : 0;
+      }
+    }
+  }
+  // Beside the body and under the legs (the light falls from −X, −Y), overlapping parts
+  // darkening a pixel once only.
+  EXPECT_GT(once, 200) << once;
+  EXPECT_EQ(twice, 0);
+}
+
 TEST_F(OsMesaRendererTest, ForceArrowsAreScaledToTheForce) {
   Scene scene = StandingScene();
   // Foot 3 is on the camera's side; a 100 N push draws a 0.6 m arrow, 50 N one of 0.3 m.
