@@ -95,6 +95,7 @@ json ToJson(const GaitMetrics& m) {
           {"max_tilt_deg", m.max_tilt_deg},
           {"fell", m.fell},
           {"fall_time_s", Optional(m.fall_time_s)},
+          {"fall_distance_m", Optional(m.fall_distance_m)},
           {"mean_abs_torque_nm", m.mean_abs_torque_nm},
           {"energy_j", m.energy_j},
           {"energy_j_per_m", m.energy_j_per_m},

@@ -134,6 +134,7 @@ void DetectFall(const std::vector<MetricsSample>& samples, double arm_clear_s, G
       if (armed) {
         m.fell = true;
         m.fall_time_s = s.t_s;
+        m.fall_distance_m = s.body_y_m - samples.front().body_y_m;
         return;
       }
       clear = false;

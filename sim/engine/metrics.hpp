@@ -56,11 +56,12 @@ struct GaitMetrics {
   double max_roll_deg = 0.0;
   double max_pitch_deg = 0.0;
   double max_tilt_deg = 0.0;
-  bool fell = false;                  ///< any body–ground contact once armed (whole run)
-  std::optional<double> fall_time_s;  ///< first such contact
-  double mean_abs_torque_nm = 0.0;    ///< per joint and step
-  double energy_j = 0.0;              ///< Σ|τ·ω|Δt over the steady part
-  double energy_j_per_m = 0.0;        ///< energy_j / |steady_distance_m| (0 when not moving)
+  bool fell = false;                      ///< any body–ground contact once armed (whole run)
+  std::optional<double> fall_time_s;      ///< first such contact
+  std::optional<double> fall_distance_m;  ///< body displacement along +Y at that contact
+  double mean_abs_torque_nm = 0.0;        ///< per joint and step
+  double energy_j = 0.0;                  ///< Σ|τ·ω|Δt over the steady part
+  double energy_j_per_m = 0.0;            ///< energy_j / |steady_distance_m| (0 when not moving)
   std::array<double, kLegCount> stance_load_n{};  ///< mean Fz per leg while in contact
 };
 

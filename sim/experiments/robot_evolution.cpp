@@ -115,10 +115,7 @@ RobotTrial Simulate(const RobotEvolutionSpec& spec, const std::vector<int>& join
   std::array<double, kJointCount> error_sum{};
   std::int64_t error_count = 0;
   WalkSubFitness sub;
-  std::vector<double> body_y;  // per step, for the distance up to a fall
-  body_y.reserve(static_cast<std::size_t>(total_steps) + 1);
   const auto sample = [&](const Simulation& s) {
-    body_y.push_back(s.sensors().body_position.y());
     if (spec.task == EvolutionTask::kWalk) {
       WalkStepSample w;
       const SensorFrame& f = s.sensors();
@@ -144,13 +141,8 @@ RobotTrial Simulate(const RobotEvolutionSpec& spec, const std::vector<int>& join
   trial.diverged = sim.divergence().has_value();
   trial.fell = metrics.fell;
   trial.distance_m = metrics.distance_m;
-  trial.upright_distance_m = trial.distance_m;
-  trial.upright_s = sim.time_s();
-  if (metrics.fall_time_s && !body_y.empty()) {
-    const auto step = static_cast<std::size_t>(std::llround(*metrics.fall_time_s / dt));
-    trial.upright_distance_m = body_y[std::min(step, body_y.size() - 1)] - body_y.front();
-    trial.upright_s = *metrics.fall_time_s;
-  }
+  trial.upright_distance_m = metrics.fall_distance_m.value_or(trial.distance_m);
+  trial.upright_s = metrics.fall_time_s.value_or(sim.time_s());
   trial.seconds_run = sim.time_s();
   for (int j = 0; j < kJointCount; ++j) {
     // A run that stopped early never reached the window: its error counts as 180°.

@@ -269,6 +269,7 @@ TEST(Metrics, FallOnlyAfterArming) {
     };
     s.body_ground_contact =
         s.t_s < 1.0 - 1e-9 || during(1.2, 1.3) || during(1.6, 1.65) || s.t_s > 10.0 - 1e-9;
+    s.body_y_m = 0.1 * s.t_s;
   }
   MetricsOptions options;
   options.fall_arm_clear_s = 0.5;
@@ -277,6 +278,7 @@ TEST(Metrics, FallOnlyAfterArming) {
   EXPECT_TRUE(m.fell);
   ASSERT_TRUE(m.fall_time_s.has_value());
   EXPECT_NEAR(*m.fall_time_s, 10.0, kTol);
+  EXPECT_NEAR(m.fall_distance_m.value_or(-1.0), 1.0, kTol);  // 0.1 m/s for 10 s
 
   options.fall_arm_clear_s = 0.0;  // armed from the first sample
   m = Measure(samples, options);
@@ -291,6 +293,7 @@ TEST(Metrics, FallOnlyAfterArming) {
   m = Measure(samples, options);
   EXPECT_FALSE(m.fell);
   EXPECT_FALSE(m.fall_time_s.has_value());
+  EXPECT_FALSE(m.fall_distance_m.has_value());
 }
 
 TEST(Metrics, SteadyStatsLoadsTorqueAndEnergy) {
