@@ -219,15 +219,16 @@ Eigen::Matrix4d ViewMatrix(const CameraView& view) {
   return m;
 }
 
-Eigen::Matrix4d ProjectionMatrix(const CameraView& view, FrameSize size) {
+Eigen::Matrix4d ProjectionMatrix(const CameraView& view, FrameSize size, double near_m,
+                                 double far_m) {
   // gluPerspective.
   const double f = 1.0 / std::tan(0.5 * DegToRad(view.fov_deg));
   const double aspect = static_cast<double>(size.width) / size.height;
   Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
   m(0, 0) = f / aspect;
   m(1, 1) = f;
-  m(2, 2) = (kFarM + kNearM) / (kNearM - kFarM);
-  m(2, 3) = 2.0 * kFarM * kNearM / (kNearM - kFarM);
+  m(2, 2) = (far_m + near_m) / (near_m - far_m);
+  m(2, 3) = 2.0 * far_m * near_m / (near_m - far_m);
   m(3, 2) = -1.0;
   return m;
 }

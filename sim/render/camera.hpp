@@ -40,7 +40,7 @@ std::string_view CameraModeName(CameraMode mode);
 struct Camera {
   CameraMode mode = CameraMode::kFollow;
   double azimuth_deg = -60.0;           ///< follow, orbit: direction from the robot to the eye
-  double elevation_deg = 26.0;          ///< follow, orbit: eye above the horizontal, in (−90, 90)
+  double elevation_deg = 26.0;          ///< follow, orbit: eye above the horizontal, in (−89, 89)
   double distance_m = 2.8;              ///< follow, orbit, top: eye to the robot's body centre
   Eigen::Vector3d eye{3.5, -2.0, 1.8};  ///< fixed: eye position (m)
   Eigen::Vector3d target{0.0, 1.0, 0.15};  ///< fixed: the point looked at (m)
@@ -74,8 +74,10 @@ inline constexpr double kFarM = 100.0;
 
 /// OpenGL's look-at matrix of a view (world → eye), column-major as glLoadMatrixd wants it.
 Eigen::Matrix4d ViewMatrix(const CameraView& view);
-/// OpenGL's perspective matrix for a view at a frame size (eye → clip).
-Eigen::Matrix4d ProjectionMatrix(const CameraView& view, FrameSize size);
+/// OpenGL's perspective matrix for a view at a frame size (eye → clip). Other clipping planes
+/// change only the depths: every point lands on the same pixel.
+Eigen::Matrix4d ProjectionMatrix(const CameraView& view, FrameSize size, double near_m = kNearM,
+                                 double far_m = kFarM);
 /// Where a world point lands in a frame: x from the left, y from the top, in pixels (pixel
 /// (i, j) covers [i, i+1) × [j, j+1)). nullopt for a point behind the eye.
 std::optional<Eigen::Vector2d> ProjectToPixel(const CameraView& view, FrameSize size,

@@ -1,28 +1,35 @@
 // Fixed-function OpenGL on OSMesa: the only file of the project that includes GL.
 //
-// What a frame costs on llvmpipe (measured while choosing, in instructions with callgrind):
-// every triangle (clipping, set-up, binning, the blocks along its edges), every layer of pixels
-// (≈ 35–50 instructions a pixel), the depth and stencil buffers where they are on, and fog. So:
-// the robot and the arrows are one batched draw each of coarse meshes transformed on the CPU,
-// the shadow a few flat outlines; the ground is a textured checker patch (five quads) fading into
-// a horizon-coloured haze through vertex colours, no fog; terrain is display lists in tiles,
-// culled to the view, coarser far away, fogged only beyond the fog's start. On flat ground seen
-// from above, the ground and what lies on it are drawn first without the depth test and the
-// robot over them; elsewhere opaque parts are drawn nearest first so that hidden pixels fail
-// the depth test early.
+// What a frame costs on llvmpipe (measured while choosing, in wall-clock time; instructions
+// counted with callgrind mislead here): every triangle (clipping, set-up, binning, the blocks
+// along its edges), every layer of pixels and how much work each pixel takes (interpolation,
+// texturing), the depth buffer where it is on, clearing it, and fog. So: the robot and the
+// arrows are one batched draw each of meshes transformed on the CPU, as coarse as their size in
+// the frame allows; the shadow a few flat outlines, marked off by the alpha channel instead of a
+// stencil; the ground flat-shaded checker squares near the robot, a textured ring fading into a
+// horizon-coloured haze through vertex colours, no fog; terrain is display lists in tiles, culled
+// to the view, coarser far away, fogged only beyond the fog's start. On flat ground seen from
+// above, the ground and what lies on it are drawn first without the depth test and the robot
+// over them, in a slice of the depth range of its own (the depth buffer is cleared once every
+// 255 frames); elsewhere opaque parts are drawn nearest first so that hidden pixels fail the
+// depth test early.
 
 #include "sim/render/osmesa_renderer.hpp"
 
+#define GL_GLEXT_PROTOTYPES  // glBlendFuncSeparate (OpenGL 1.4), which libOSMesa exports
 #include <GL/osmesa.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hexapod::render {
@@ -36,9 +43,12 @@ using Eigen::Vector3f;
 constexpr double kPi = std::numbers::pi;
 
 // Drawing constants (metres unless stated).
-constexpr int kBodySides = 48;
-constexpr int kLimbSides = 8;  // a leg is ~8 px wide at 640x480: enough
-constexpr int kHemisphereStacks = 2;
+// The robot's round parts get as many sides as keep each facet within kFacetErrorPx of the true
+// outline at their size in the frame (a leg ≈ 2 px in radius at 640×480: 6 sides; the body ≈ 30
+// px: 24), from these levels.
+constexpr int kSideLevels[] = {6, 8, 12, 16, 24, 32, 48, 64};
+constexpr double kFacetErrorPx = 0.5;
+constexpr int kArrowSides = 8;
 constexpr double kCheckerM = 0.5;
 constexpr int kCheckerHalfCells = 12;  // squares drawn up to 6 m from the robot
 // Distance fog fades far terrain into the haze the ground fades into. It starts beyond the near
@@ -60,6 +70,8 @@ constexpr float kFootGlow = 0.4f;
 constexpr double kFootRadiusScale = 1.6;   // foot ball radius / tibia radius
 constexpr double kGhostRadiusScale = 0.6;  // thinner: hidden inside a segment on target
 constexpr float kShadowAlpha = 0.35f;
+// What the shadow may darken carries this alpha: the ground and what lies on it (see DrawShadow).
+constexpr float kShadowableAlpha = 1.0f - kShadowAlpha;
 constexpr double kShadowLiftM = 0.003;
 
 // The light: mostly from above, a little from behind on the left (seen by the default camera, so
@@ -129,10 +141,11 @@ Mesh CylinderMesh(int sides, bool caps) {
   return m;
 }
 
-// Radius 1, z >= 0.
+// Radius 1, z >= 0: rings of quads, then triangles up to one pole vertex (a last ring of quads
+// would be half degenerate triangles, each still transformed and set up).
 Mesh HemisphereMesh(int sides, int stacks) {
   Mesh m;
-  for (int k = 0; k <= stacks; ++k) {
+  for (int k = 0; k < stacks; ++k) {
     const double p = 0.5 * kPi * k / stacks;
     for (int i = 0; i <= sides; ++i) {
       const double a = 2.0 * kPi * i / sides;
@@ -140,9 +153,16 @@ Mesh HemisphereMesh(int sides, int stacks) {
       m.Add(n, n);
     }
   }
+  const GLuint pole = m.Add(Vector3d::UnitZ(), Vector3d::UnitZ());
   const auto at = [&](int k, int i) { return static_cast<GLuint>(k * (sides + 1) + i); };
   for (int k = 0; k < stacks; ++k) {
-    for (int i = 0; i < sides; ++i) m.Quad(at(k, i), at(k, i + 1), at(k + 1, i + 1), at(k + 1, i));
+    for (int i = 0; i < sides; ++i) {
+      if (k + 1 < stacks) {
+        m.Quad(at(k, i), at(k, i + 1), at(k + 1, i + 1), at(k + 1, i));
+      } else {
+        m.Triangle(at(k, i), at(k, i + 1), pole);
+      }
+    }
   }
   return m;
 }
@@ -390,7 +410,7 @@ void FadedVertex(Rgb base, double x, double y) {
   const double edge = kCheckerHalfCells * kCheckerM;
   const double r = std::max(std::abs(x), std::abs(y));
   const Vector3d c = Mix(base, GroundMeanColour(), (r - kFadeStartM) / (edge - kFadeStartM));
-  glColor3d(c.x(), c.y(), c.z());
+  glColor4d(c.x(), c.y(), c.z(), kShadowableAlpha);
   glVertex3d(x, y, 0.0);
 }
 
@@ -406,39 +426,52 @@ void CheckerVertex(double x, double y) {
   glVertex3d(x, y, 0.0);
 }
 
-// The checker squares around the origin on z = 0 (square (i, j) dark when i + j is odd): the
-// 2×2-texel texture of MakeCheckerTexture repeating every two squares, on five quads: the centre
-// square, then the fading ring around it. Within each quad of the ring the distance
-// max(|x|, |y|) is linear, so interpolated vertex alphas fade it exactly. The 576 squares as
-// quads of their own (1,152 triangles, each clipped, set up and binned, with the blocks along
-// every edge shaded twice) took a third of a frame's instructions, the textured quads a quarter;
-// in wall-clock time the two measured about even.
-void EmitCheckerCentre() {  // texels only: drawn with GL_REPLACE
-  const double a = kFadeStartM;
+// The checker squares around the origin on z = 0 (square (i, j) dark when i + j is odd). Up to
+// kFadeStartM they do not fade: there each square is a quad of one colour, drawn flat-shaded
+// (llvmpipe then has nothing to interpolate or sample per pixel: a textured quad there took
+// ≈ 0.2 ms a frame more). Beyond, in the fading ring, many small squares would cost more per
+// triangle than they save per pixel: there the 2×2-texel texture of MakeCheckerTexture repeats
+// every two squares on four quads, mixed with the mean colour by the vertex alpha. Within each of
+// those quads the distance max(|x|, |y|) is linear, so interpolated alphas fade it exactly.
+void EmitCheckerCentre() {  // drawn with GL_FLAT
+  const int n = static_cast<int>(std::lround(kFadeStartM / kCheckerM));
   glBegin(GL_QUADS);
-  CheckerVertex(-a, -a);
-  CheckerVertex(a, -a);
-  CheckerVertex(a, a);
-  CheckerVertex(-a, a);
-  glEnd();
-}
-
-void EmitCheckerRing() {  // texels blended with the mean colour: GL_COMBINE
-  const double a = kFadeStartM, b = kCheckerHalfCells * kCheckerM;
-  const double corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
-  glBegin(GL_QUADS);
-  for (int side = 0; side < 4; ++side) {
-    const double* p = corners[side];
-    const double* q = corners[(side + 1) % 4];
-    CheckerVertex(a * p[0], a * p[1]);
-    CheckerVertex(b * p[0], b * p[1]);
-    CheckerVertex(b * q[0], b * q[1]);
-    CheckerVertex(a * q[0], a * q[1]);
+  for (int i = -n; i < n; ++i) {
+    for (int j = -n; j < n; ++j) {
+      Colour((i + j) % 2 != 0 ? kGroundDarkColour : kGroundLightColour, kShadowableAlpha);
+      const double x = i * kCheckerM, y = j * kCheckerM;
+      glVertex3d(x, y, 0.0);
+      glVertex3d(x + kCheckerM, y, 0.0);
+      glVertex3d(x + kCheckerM, y + kCheckerM, 0.0);
+      glVertex3d(x, y + kCheckerM, 0.0);
+    }
   }
   glEnd();
 }
 
-// The checker's texture, and how it meets the vertex colour: texel·α + mean·(1 − α).
+// Each side of the ring is cut into one quad per centre square along its inner edge, so that
+// both share those vertices: with a T-junction there, an edge pixel could fall between them.
+void EmitCheckerRing() {  // texels blended with the mean colour: GL_COMBINE
+  const double a = kFadeStartM, b = kCheckerHalfCells * kCheckerM;
+  const int cuts = 2 * static_cast<int>(std::lround(kFadeStartM / kCheckerM));
+  const Eigen::Vector2d corners[4] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  glBegin(GL_QUADS);
+  for (int side = 0; side < 4; ++side) {
+    const Eigen::Vector2d& p = corners[side];
+    const Eigen::Vector2d& q = corners[(side + 1) % 4];
+    for (int k = 0; k < cuts; ++k) {
+      const Eigen::Vector2d u = p + (q - p) * k / cuts, v = p + (q - p) * (k + 1) / cuts;
+      CheckerVertex(a * u.x(), a * u.y());
+      CheckerVertex(b * u.x(), b * u.y());
+      CheckerVertex(b * v.x(), b * v.y());
+      CheckerVertex(a * v.x(), a * v.y());
+    }
+  }
+  glEnd();
+}
+
+// The checker's texture, and how it meets the vertex colour: texel·α + mean·(1 − α), with
+// kShadowableAlpha as the alpha.
 GLuint MakeCheckerTexture() {
   const Rgb l = kGroundLightColour, d = kGroundDarkColour;
   const std::uint8_t texels[] = {l.r, l.g, l.b, d.r, d.g, d.b, d.r, d.g, d.b, l.r, l.g, l.b};
@@ -459,6 +492,11 @@ GLuint MakeCheckerTexture() {
   glTexEnvi(GL_TEXTURE_ENV, GL_OPERAND1_RGB, GL_SRC_COLOR);
   glTexEnvi(GL_TEXTURE_ENV, GL_SOURCE2_RGB, GL_PRIMARY_COLOR);
   glTexEnvi(GL_TEXTURE_ENV, GL_OPERAND2_RGB, GL_SRC_ALPHA);
+  glTexEnvi(GL_TEXTURE_ENV, GL_COMBINE_ALPHA, GL_REPLACE);
+  glTexEnvi(GL_TEXTURE_ENV, GL_SOURCE0_ALPHA, GL_CONSTANT);
+  glTexEnvi(GL_TEXTURE_ENV, GL_OPERAND0_ALPHA, GL_SRC_ALPHA);
+  const GLfloat constant[] = {0.0f, 0.0f, 0.0f, kShadowableAlpha};
+  glTexEnvfv(GL_TEXTURE_ENV, GL_TEXTURE_ENV_COLOR, constant);
   glBindTexture(GL_TEXTURE_2D, 0);
   return texture;
 }
@@ -491,7 +529,7 @@ void EmitFarGround() {
     // Smooth: fast at first, as fog would.
     const double t = std::sqrt(std::clamp((r - edge) / (kHorizonM - edge), 0.0, 1.0));
     const Vector3d c = Mix(GroundMeanColour(), kSkyHorizonColour, t);
-    glColor3d(c.x(), c.y(), c.z());
+    glColor4d(c.x(), c.y(), c.z(), kShadowableAlpha);
   };
   glBegin(GL_QUADS);
   for (std::size_t k = 0; k + 1 < std::size(rings); ++k) {
@@ -585,7 +623,10 @@ void AddFieldTiles(const HeightGrid& g, std::vector<Tile>& tiles) {
   const auto square_colour = [&](double x, double y) {
     const auto i = static_cast<long>(std::floor(x / kCheckerM));
     const auto j = static_cast<long>(std::floor(y / kCheckerM));
-    Colour(!checkered ? mean : ((i + j) & 1) != 0 ? kFieldDarkColour : kFieldLightColour);
+    Colour(!checkered           ? mean
+           : ((i + j) & 1) != 0 ? kFieldDarkColour
+                                : kFieldLightColour,
+           kShadowableAlpha);
   };
   // Cells of `kx` × `ky` samples over [tx, ex) × [ty, ey), two triangles each, split along the
   // diagonal ODE uses; normals from the neighbouring samples.
@@ -661,7 +702,7 @@ void AddBoxTiles(const std::vector<TerrainBox>& boxes, std::vector<Tile>& tiles)
     Tile tile;
     tile.draw_radius = kBoxDrawRadiusM;
     tile.near_list = tile.far_list = Compile([&] {
-      Colour(kTerrainColour);
+      Colour(kTerrainColour, kShadowableAlpha);
       glBegin(GL_TRIANGLES);
       for (const TerrainBox* b : group) {
         const Affine3d t = Eigen::Translation3d(b->x_m, b->y_m, 0.5 * b->height_m) *
@@ -697,11 +738,19 @@ struct OsMesaRenderer::Impl {
   FrameSize bound_size{0, 0};
   bool gl_ready = false;
 
-  // Unit meshes: fine for the robot, coarse for its shadow (flattened, it shows only outlines).
-  const SolidMeshes fine{kBodySides, kLimbSides, kHemisphereStacks};
+  // Unit meshes: for the robot one set per level of detail (a hemisphere's quarter circle in a
+  // quarter of its sides), coarse ones for its shadow (flattened, it shows only outlines).
+  const std::vector<SolidMeshes> levels = [] {
+    std::vector<SolidMeshes> out;
+    for (const int sides : kSideLevels) out.emplace_back(sides, sides, std::max(1, sides / 4));
+    return out;
+  }();
   const SolidMeshes coarse{24, 6, 1};
-  const Mesh foot_ball = HemisphereMesh(12, 3);  // the roundest things in view
-  const Mesh cone = ConeMesh(kLimbSides);
+  const Mesh cone = ConeMesh(kArrowSides);
+  // This frame's view, for the levels of detail: a point's distance ahead of the eye, and the
+  // pixels a metre spans at a distance of one metre.
+  Eigen::RowVector4d ahead_of_eye = Eigen::RowVector4d::Zero();
+  double pixels_per_m_at_1m = 0.0;
   // This frame's batches, one draw call each.
   Batch robot, glowing_feet, arrows, shadow, ghost;
   ShadowScratch shadow_scratch;
@@ -723,6 +772,12 @@ struct OsMesaRenderer::Impl {
   Vector3d eye = Vector3d::Zero();
   double fog_start_m = 0.0;
 
+  // Frames on flat ground share one clear of the depth buffer among kDepthSlices (see
+  // BeginDepthSlice).
+  static constexpr int kDepthSlices = 255;
+  int depth_slice = 0;  // the last frame's; 0: clear before the next one
+  std::uint64_t depth_clears = 0;
+
   // Destroying the context frees its display lists (they are shared with no other context).
   ~Impl() {
     if (context != nullptr) OSMesaDestroyContext(context);
@@ -737,6 +792,7 @@ struct OsMesaRenderer::Impl {
       throw std::runtime_error("OSMesaMakeCurrent failed for " + FormatFrameSize(size));
     }
     bound_size = size;
+    depth_slice = 0;  // a new buffer: its depths undefined
     if (!gl_ready) InitGl();
   }
 
@@ -829,13 +885,11 @@ struct OsMesaRenderer::Impl {
       glEnable(GL_POLYGON_OFFSET_FILL);
       glPolygonOffset(1.0f, 1.0f);
     }
-    // The checker: the texels alone in the centre (the cheapest texturing: no colour to
-    // interpolate or mix in), blended with the mean colour in the fading ring.
+    glShadeModel(GL_FLAT);
+    glCallList(checker_centre);
+    glShadeModel(GL_SMOOTH);
     glBindTexture(GL_TEXTURE_2D, checker_texture);
     glEnable(GL_TEXTURE_2D);
-    glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_REPLACE);
-    glCallList(checker_centre);
-    glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_COMBINE);
     glCallList(checker_ring);
     glDisable(GL_TEXTURE_2D);
     glCallList(far_ground);
@@ -916,7 +970,7 @@ struct OsMesaRenderer::Impl {
     if (scene.trail.empty()) return;
     glDisable(GL_LIGHTING);
     glLineWidth(kTrailWidthPx);
-    Colour(kTrailColour);
+    Colour(kTrailColour, kShadowableAlpha);
     glBegin(GL_LINE_STRIP);
     const auto point = [&](const Vector3d& p) {
       glVertex3d(p.x(), p.y(), GroundHeight(scene, p.x(), p.y()) + kTrailLiftM);
@@ -930,14 +984,31 @@ struct OsMesaRenderer::Impl {
 
   // --- the robot ------------------------------------------------------------------------------
 
+  // The meshes for a round part of `radius_m` centred at `centre`, in this frame's view.
+  const SolidMeshes& Level(const Vector3d& centre, double radius_m) const {
+    const double distance = ahead_of_eye.dot(centre.homogeneous());
+    if (!(distance > kNearM)) return levels.back();
+    const double radius_px = radius_m * pixels_per_m_at_1m / distance;
+    for (std::size_t k = 0; k < levels.size(); ++k) {
+      if (radius_px * (1.0 - std::cos(kPi / kSideLevels[k])) <= kFacetErrorPx) return levels[k];
+    }
+    return levels.back();
+  }
+  const SolidMeshes& Level(const Solid& solid, double radius_scale = 1.0) const {
+    return Level(solid.pose.position, radius_scale * solid.shape.radius_m);
+  }
+
   // This frame's batches: the robot, its lit feet, its force arrows, its shadow and its ghost.
-  void BuildBatches(const Scene& scene) {
+  void BuildBatches(const Scene& scene, const CameraView& view, FrameSize size) {
+    ahead_of_eye = -ViewMatrix(view).row(2);
+    pixels_per_m_at_1m = 0.5 * size.height / std::tan(0.5 * view.fov_deg * kPi / 180.0);
     for (Batch* b : {&robot, &glowing_feet, &arrows, &shadow, &ghost}) b->Clear();
     const Plane plane = ShadowPlane(scene);
-    AddSolid(robot, fine, scene.robot.body, kBodyColour);
+    AddSolid(robot, Level(scene.robot.body), scene.robot.body, kBodyColour);
     AddShadow(shadow, coarse, scene.robot.body, plane, kKeyLight, shadow_scratch);
     for (int j = 0; j < kJointCount; ++j) {
-      AddSolid(robot, fine, scene.robot.segments[j], ColourOf(scene.controller[j]));
+      const Solid& segment = scene.robot.segments[j];
+      AddSolid(robot, Level(segment), segment, ColourOf(scene.controller[j]));
       AddShadow(shadow, coarse, scene.robot.segments[j], plane, kKeyLight, shadow_scratch);
     }
     for (int leg = 0; leg < kLegCount; ++leg) {
@@ -951,8 +1022,9 @@ struct OsMesaRenderer::Impl {
       Batch& batch = on ? glowing_feet : robot;
       const Rgb colour = on ? Scaled(kFootContactColour, 1.0f - kFootGlow) : kFootColour;
       const Affine3d at = Eigen::Translation3d(c) * Scaling(r, r, r);
-      batch.Add(foot_ball, at, colour);
-      batch.Add(foot_ball, at * Eigen::AngleAxisd(kPi, Vector3d::UnitX()), colour);
+      const Mesh& ball = Level(c, r).hemisphere;
+      batch.Add(ball, at, colour);
+      batch.Add(ball, at * Eigen::AngleAxisd(kPi, Vector3d::UnitX()), colour);
     }
     for (const SceneFoot& foot : scene.feet) {
       const double f = foot.force_n.norm();
@@ -973,7 +1045,7 @@ struct OsMesaRenderer::Impl {
     if (scene.ghost) {
       const auto alpha = static_cast<std::uint8_t>(std::lround(255 * kGhostAlpha));
       for (const Solid& s : scene.ghost->segments) {
-        AddSolid(ghost, fine, s, kGhostColour, alpha, kGhostRadiusScale);
+        AddSolid(ghost, Level(s, kGhostRadiusScale), s, kGhostColour, alpha, kGhostRadiusScale);
       }
     }
   }
@@ -994,20 +1066,21 @@ struct OsMesaRenderer::Impl {
     arrows.Draw(true);
   }
 
-  // The robot's shadow (built flat on the ground in BuildBatches), each pixel darkened once: the
-  // stencil keeps the overlapping outlines of neighbouring parts from darkening twice.
+  // The robot's shadow (built flat on the ground in BuildBatches), each pixel darkened once
+  // although the outlines of neighbouring parts overlap: the colour is multiplied by the alpha
+  // already there, and the alpha set to 1. What the shadow may darken was drawn with
+  // kShadowableAlpha; all else, and what it has darkened, has alpha 1 and stays as it is. (A
+  // stencil did the same at ≈ 5 % of a frame more: llvmpipe then reads and writes the depth and
+  // stencil buffer at every pixel of the shadow.)
   void DrawShadow() const {
     glDisable(GL_LIGHTING);
     glEnable(GL_BLEND);
-    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-    glEnable(GL_STENCIL_TEST);
-    glStencilFunc(GL_EQUAL, 0, 0xff);
-    glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
+    glBlendFuncSeparate(GL_ZERO, GL_DST_ALPHA, GL_ONE, GL_ZERO);
     glDepthMask(GL_FALSE);
-    glColor4f(0.0f, 0.0f, 0.0f, kShadowAlpha);
+    glColor4f(0.0f, 0.0f, 0.0f, 1.0f);
     shadow.Draw(false);
     glDepthMask(GL_TRUE);
-    glDisable(GL_STENCIL_TEST);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     glDisable(GL_BLEND);
     glEnable(GL_LIGHTING);
   }
@@ -1032,16 +1105,68 @@ struct OsMesaRenderer::Impl {
     glDisable(GL_BLEND);
   }
 
+  // The nearest and farthest distances from the eye, along its axis, of what is drawn depth-tested
+  // over flat ground (robot, arrows, ghost); nullopt if nothing is.
+  std::optional<std::pair<double, double>> DepthExtent(const Eigen::Matrix4d& view_matrix) const {
+    const Eigen::RowVector4d axis = -view_matrix.row(2);  // a world point's distance ahead
+    double nearest = std::numeric_limits<double>::infinity(), farthest = -nearest;
+    for (const Batch* b : {&robot, &glowing_feet, &arrows, &ghost}) {
+      for (std::size_t i = 0; i + 2 < b->position.size(); i += 3) {
+        const double d =
+            axis.dot(Eigen::Vector4d(b->position[i], b->position[i + 1], b->position[i + 2], 1.0));
+        nearest = std::min(nearest, d);
+        farthest = std::max(farthest, d);
+      }
+    }
+    if (!(nearest <= farthest)) return std::nullopt;
+    return std::pair(nearest, farthest);
+  }
+
+  // Clears the frame. Over flat ground only the robot's pixels need depths, yet clearing the
+  // depth buffer reads and writes every pixel; so those frames clear it once every kDepthSlices
+  // frames: the k-th frame after a clear draws its robot into the k-th slice of the depth range
+  // counted from the far end, in front of every earlier frame's depths (UseDepthSlice).
+  void BeginFrame(bool flat) {
+    GLbitfield clear = GL_COLOR_BUFFER_BIT;
+    if (flat && depth_slice > 0 && depth_slice < kDepthSlices) {
+      ++depth_slice;
+    } else {
+      depth_slice = flat ? 1 : 0;
+      clear |= GL_DEPTH_BUFFER_BIT;
+      ++depth_clears;
+    }
+    glClear(clear);
+  }
+
+  // Depth-tests what follows (robot, arrows, ghost) within this frame's slice (see above), between
+  // clipping planes just around it: the same pixels, depths as fine as with the whole range.
+  void UseDepthSlice(const CameraView& view, FrameSize size, const Eigen::Matrix4d& view_matrix) {
+    const auto extent = DepthExtent(view_matrix);
+    if (!extent) return;
+    constexpr double kMarginM = 0.05;
+    const double near_m = std::max(kNearM, extent->first - kMarginM);
+    const double far_m = std::min(kFarM, extent->second + kMarginM);
+    if (!(near_m < far_m)) return;  // all of it beyond the far plane: nothing to draw
+    glMatrixMode(GL_PROJECTION);
+    glLoadMatrixd(ProjectionMatrix(view, size, near_m, far_m).data());
+    glMatrixMode(GL_MODELVIEW);
+    const double slice = 1.0 / (kDepthSlices + 1);
+    glDepthRange(1.0 - depth_slice * slice, 1.0 - (depth_slice - 1) * slice);
+  }
+
   ImageView Render(const Scene& scene, const Camera& camera, FrameSize size) {
     ValidateFrameSize(size);
     camera.Validate();
     Bind(size);
     ++frame_number;
-    BuildBatches(scene);
     const CameraView view = ViewOf(camera, scene.robot.body.pose);
+    BuildBatches(scene, view, size);
 
     glViewport(0, 0, size.width, size.height);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+    glDepthRange(0.0, 1.0);
+    // Flat ground seen from above, the usual view: see below.
+    const bool flat = !scene.terrain && view.eye.z() > 0.0;
+    BeginFrame(flat);
     DrawSky(view, size);
 
     glMatrixMode(GL_PROJECTION);
@@ -1059,16 +1184,17 @@ struct OsMesaRenderer::Impl {
     glFogf(GL_FOG_START, static_cast<float>(fog_start_m));
     glFogf(GL_FOG_END, static_cast<float>(fog_start_m + kFogDepthM));
 
-    if (!scene.terrain && view.eye.z() > 0.0) {
-      // Flat ground seen from above, the usual view: the ground and what lies on it (trail,
-      // shadow) hide nothing, so they go first without the depth test (llvmpipe then leaves the
-      // depth buffer alone for most of the picture: ≈ 7 % of a frame), and the robot over them,
-      // depth-tested against itself only. A foot sunk a few millimetres shows through.
+    if (flat) {
+      // Flat ground seen from above: the ground and what lies on it (trail, shadow) hide
+      // nothing, so they go first without the depth test (llvmpipe then leaves the depth buffer
+      // alone for most of the picture: ≈ 7 % of a frame), and the robot over them, depth-tested
+      // against itself only. A foot sunk a few millimetres shows through.
       glDisable(GL_DEPTH_TEST);
       DrawGround(scene, view.target, false);
       DrawTrail(scene);
       DrawShadow();
       glEnable(GL_DEPTH_TEST);
+      UseDepthSlice(view, size, view_matrix);
       glEnable(GL_CULL_FACE);
       DrawRobot();
       glDisable(GL_CULL_FACE);
@@ -1098,12 +1224,14 @@ struct OsMesaRenderer::Impl {
 };
 
 OsMesaRenderer::OsMesaRenderer() : impl_(std::make_unique<Impl>()) {
-  // RGBA, 24-bit depth, 8-bit stencil (the shadow pass), no accumulation buffer.
-  impl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+  // RGBA (the alpha marks what the shadow may darken), 24-bit depth, no stencil or accumulation.
+  impl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
   if (impl_->context == nullptr) throw std::runtime_error("OSMesaCreateContextExt failed");
 }
 
 OsMesaRenderer::~OsMesaRenderer() = default;
+
+std::uint64_t OsMesaRenderer::depth_clears() const { return impl_->depth_clears; }
 
 ImageView OsMesaRenderer::Render(const Scene& scene, const Camera& camera, FrameSize size) {
   return impl_->Render(scene, camera, size);

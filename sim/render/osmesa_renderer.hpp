@@ -1,6 +1,7 @@
 #pragma once
 // Offscreen pictures with Mesa's software OpenGL (OSMesa, llvmpipe): no GPU, no display.
 
+#include <cstdint>
 #include <memory>
 
 #include "sim/render/renderer.hpp"
@@ -31,6 +32,10 @@ class OsMesaRenderer final : public Renderer {
   /// Bottom-up RGBA in the renderer's buffer (valid until the next call). Throws
   /// std::invalid_argument for a bad size or camera, std::runtime_error when OSMesa fails.
   ImageView Render(const Scene& scene, const Camera& camera, FrameSize size) override;
+
+  /// How many frames so far cleared the depth buffer: over flat ground one in 255 (a frame draws
+  /// the robot in front of every depth of the frames before, see docs/render.md).
+  std::uint64_t depth_clears() const;
 
  private:
   struct Impl;

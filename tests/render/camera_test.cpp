@@ -112,5 +112,28 @@ TEST(RenderCamera, ProjectionPutsTheTargetInTheMiddleAndYUpInTheTopView) {
   EXPECT_NEAR(240.0 - ahead->y(), 480.0 / (7.0 * std::tan(M_PI / 8)), 1e-6);
 }
 
+TEST(RenderCamera, OtherClippingPlanesChangeOnlyTheDepths) {
+  const CameraView view = ViewOf(ParseCamera("follow"), {{0.0, 0.0, 0.1}, {1, 0, 0, 0}});
+  const FrameSize size{640, 480};
+  const Eigen::Matrix4d standard = ProjectionMatrix(view, size) * ViewMatrix(view);
+  const Eigen::Matrix4d tight = ProjectionMatrix(view, size, 2.0, 4.0) * ViewMatrix(view);
+  const auto ndc = [](const Eigen::Matrix4d& m, const Vector3d& p) {
+    const Eigen::Vector4d c = m * p.homogeneous();
+    return Vector3d(c.x() / c.w(), c.y() / c.w(), c.z() / c.w());
+  };
+  for (const Vector3d p : {Vector3d(0.3, -0.2, 0.0), Vector3d(-0.4, 0.5, 0.3), view.target}) {
+    const Vector3d a = ndc(standard, p), b = ndc(tight, p);
+    EXPECT_NEAR(a.x(), b.x(), 1e-12);
+    EXPECT_NEAR(a.y(), b.y(), 1e-12);
+    EXPECT_GT(b.z(), -1.0);  // 2.8 m away: between the tight planes
+    EXPECT_LT(b.z(), 1.0);
+    EXPECT_GT(std::abs(a.z() - b.z()), 0.01) << "the depths differ";
+  }
+  // The planes themselves: depth −1 at the near one, +1 at the far one.
+  const Vector3d forward = (view.target - view.eye).normalized();
+  EXPECT_NEAR(ndc(tight, view.eye + 2.0 * forward).z(), -1.0, 1e-9);
+  EXPECT_NEAR(ndc(tight, view.eye + 4.0 * forward).z(), 1.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace hexapod::render

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -258,6 +259,70 @@ TEST_F(OsMesaRendererTest, EveryCameraModeSeesTheRobot) {
                           kBodyColour, 16))
         << text;
   }
+}
+
+// Over flat ground a frame usually keeps the last frame's depths (its robot's lie in front of
+// them all), and its shadow darkens the pixels its alpha marks. What it shows must not depend on
+// what was drawn before: pixel for pixel the picture of a fresh renderer, for cameras from low
+// to high and wide, after frames of other scenes, cameras and terrain, and on through more than
+// a whole cycle of depth slices.
+TEST_F(OsMesaRendererTest, AFrameShowsTheSameWhateverWasDrawnBefore) {
+  const Scene scene = StandingScene();
+  Scenario boxes;
+  boxes.terrain.kind = TerrainKind::kBoxes;
+  const Scene others[] = {StandingScene(boxes), StandingScene()};
+  const auto rgb = [](const ImageView& image) {
+    std::vector<Rgb> out;
+    for (int y = 0; y < image.height; ++y) {
+      for (int x = 0; x < image.width; ++x) {
+        const Rgba p = image.At(x, y);
+        out.push_back({p.r, p.g, p.b});
+      }
+    }
+    return out;
+  };
+  // "" if the same, else how many pixels differ and the first of them.
+  const auto differences = [](const std::vector<Rgb>& got, const std::vector<Rgb>& want) {
+    std::size_t count = 0, first = 0;
+    for (std::size_t i = got.size(); i-- > 0;) {
+      if (got[i].r != want[i].r || got[i].g != want[i].g || got[i].b != want[i].b) {
+        ++count;
+        first = i;
+      }
+    }
+    if (count == 0) return std::string();
+    return std::to_string(count) + " pixels differ, the first at (" + std::to_string(first % 320) +
+           ", " + std::to_string(first / 320) + "): " + HexOf(got[first]) + " instead of " +
+           HexOf(want[first]);
+  };
+  const FrameSize size{320, 240};
+  const char* cameras[] = {"follow",
+                           "follow:el=-2",
+                           "orbit:az=30,el=60,dist=20",
+                           "orbit:az=10,el=5,dist=50,fov=120",
+                           "top:dist=50,fov=120",
+                           "top",
+                           "fixed:x=3,y=-4,z=0.4,tx=0,ty=0,tz=0.1"};
+  for (const char* text : cameras) {
+    const Camera camera = ParseCamera(text);
+    const auto first = rgb(OsMesaRenderer().Render(scene, camera, size));
+    for (const Scene& other : others) {
+      for (const char* other_camera : {"orbit:az=150,el=10,dist=1.5", "top:dist=1"}) {
+        renderer_.Render(other, ParseCamera(other_camera), size);
+      }
+    }
+    EXPECT_EQ(differences(rgb(renderer_.Render(scene, camera, size)), first), "") << text;
+  }
+
+  // 300 frames of the default camera (more than one cycle of depth slices): 2 clear the depths.
+  const Camera follow = ParseCamera("follow");
+  const auto first = rgb(OsMesaRenderer().Render(scene, follow, size));
+  const std::uint64_t depth_clears = renderer_.depth_clears();
+  for (int frame = 0; frame < 300; ++frame) {
+    const auto image = rgb(renderer_.Render(scene, follow, size));
+    if (frame % 25 == 0 || frame >= 250) ASSERT_EQ(differences(image, first), "") << frame;
+  }
+  EXPECT_EQ(renderer_.depth_clears() - depth_clears, 2);
 }
 
 TEST(OsMesaRendererThreads, OneRendererPerThreadRendersAtTheSameTime) {
