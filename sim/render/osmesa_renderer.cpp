@@ -1141,17 +1141,17 @@ struct OsMesaRenderer::Impl {
   // Depth-tests what follows (robot, arrows, ghost) within this frame's slice (see above), between
   // clipping planes just around it: the same pixels, depths as fine as with the whole range.
   void UseDepthSlice(const CameraView& view, FrameSize size, const Eigen::Matrix4d& view_matrix) {
+    const double slice = 1.0 / (kDepthSlices + 1);
+    glDepthRange(1.0 - depth_slice * slice, 1.0 - (depth_slice - 1) * slice);
     const auto extent = DepthExtent(view_matrix);
     if (!extent) return;
     constexpr double kMarginM = 0.05;
     const double near_m = std::max(kNearM, extent->first - kMarginM);
     const double far_m = std::min(kFarM, extent->second + kMarginM);
-    if (!(near_m < far_m)) return;  // all of it beyond the far plane: nothing to draw
+    if (!(near_m < far_m)) return;  // all of it beyond the far plane: nothing shows
     glMatrixMode(GL_PROJECTION);
     glLoadMatrixd(ProjectionMatrix(view, size, near_m, far_m).data());
     glMatrixMode(GL_MODELVIEW);
-    const double slice = 1.0 / (kDepthSlices + 1);
-    glDepthRange(1.0 - depth_slice * slice, 1.0 - (depth_slice - 1) * slice);
   }
 
   ImageView Render(const Scene& scene, const Camera& camera, FrameSize size) {
