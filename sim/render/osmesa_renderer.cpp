@@ -44,8 +44,8 @@ constexpr double kPi = std::numbers::pi;
 
 // Drawing constants (metres unless stated).
 // The robot's round parts get as many sides as keep each facet within kFacetErrorPx of the true
-// outline at their size in the frame (a leg ≈ 2 px in radius at 640×480: 6 sides; the body ≈ 30
-// px: 24), from these levels.
+// outline at their size in the frame, from these levels (at 640×480 with the follow camera: the
+// legs, 3–6 px in radius, 6 or 8 sides; the feet 8 or 12; the body, ≈ 100 px, 32).
 constexpr int kSideLevels[] = {6, 8, 12, 16, 24, 32, 48, 64};
 constexpr double kFacetErrorPx = 0.5;
 constexpr int kArrowSides = 8;
