@@ -147,9 +147,13 @@ export async function openDashboard(browser, server, { viewport = { width: 1440,
     if (msg.type() === 'error') problems.push(`console.error: ${msg.text()}`);
   });
   page.on('pageerror', (err) => problems.push(`page error: ${err.message}`));
-  // Chromium's "Failed to load resource" line has no URL; this one names it.
+  // Chromium's "Failed to load resource" line has no URL; this one names it, and for a file the
+  // server says why it found none (its log's static_not_found line).
   page.on('response', (r) => {
-    if (r.status() === 404) problems.push(`404 for ${r.url()}`);
+    if (r.status() !== 404) return;
+    const file = new URL(r.url()).pathname;
+    const why = server.log().split('\n').filter((l) => l.includes('static_not_found') && l.includes(file));
+    problems.push(`404 for ${r.url()}${why.length ? ` (server: ${why.at(-1).trim()})` : ''}`);
   });
   page.on('dialog', (d) => d.accept());  // "delete this session?" and the like
   await page.goto(`${server.url}/${hash}`);
