@@ -747,8 +747,8 @@ struct OsMesaRenderer::Impl {
   }();
   const SolidMeshes coarse{24, 6, 1};
   const Mesh cone = ConeMesh(kArrowSides);
-  // This frame's view, for the levels of detail: a point's distance ahead of the eye, and the
-  // pixels a metre spans at a distance of one metre.
+  // This frame's view: a point's distance ahead of the eye (for the levels of detail and the
+  // depth slice), and the pixels a metre spans at a distance of one metre.
   Eigen::RowVector4d ahead_of_eye = Eigen::RowVector4d::Zero();
   double pixels_per_m_at_1m = 0.0;
   // This frame's batches, one draw call each.
@@ -773,7 +773,7 @@ struct OsMesaRenderer::Impl {
   double fog_start_m = 0.0;
 
   // Frames on flat ground share one clear of the depth buffer among kDepthSlices (see
-  // BeginDepthSlice).
+  // BeginFrame).
   static constexpr int kDepthSlices = 255;
   int depth_slice = 0;  // the last frame's; 0: clear before the next one
   std::uint64_t depth_clears = 0;
@@ -1107,13 +1107,12 @@ struct OsMesaRenderer::Impl {
 
   // The nearest and farthest distances from the eye, along its axis, of what is drawn depth-tested
   // over flat ground (robot, arrows, ghost); nullopt if nothing is.
-  std::optional<std::pair<double, double>> DepthExtent(const Eigen::Matrix4d& view_matrix) const {
-    const Eigen::RowVector4d axis = -view_matrix.row(2);  // a world point's distance ahead
+  std::optional<std::pair<double, double>> DepthExtent() const {
     double nearest = std::numeric_limits<double>::infinity(), farthest = -nearest;
     for (const Batch* b : {&robot, &glowing_feet, &arrows, &ghost}) {
       for (std::size_t i = 0; i + 2 < b->position.size(); i += 3) {
-        const double d =
-            axis.dot(Eigen::Vector4d(b->position[i], b->position[i + 1], b->position[i + 2], 1.0));
+        const double d = ahead_of_eye.dot(
+            Eigen::Vector4d(b->position[i], b->position[i + 1], b->position[i + 2], 1.0));
         nearest = std::min(nearest, d);
         farthest = std::max(farthest, d);
       }
@@ -1140,10 +1139,10 @@ struct OsMesaRenderer::Impl {
 
   // Depth-tests what follows (robot, arrows, ghost) within this frame's slice (see above), between
   // clipping planes just around it: the same pixels, depths as fine as with the whole range.
-  void UseDepthSlice(const CameraView& view, FrameSize size, const Eigen::Matrix4d& view_matrix) {
+  void UseDepthSlice(const CameraView& view, FrameSize size) {
     const double slice = 1.0 / (kDepthSlices + 1);
     glDepthRange(1.0 - depth_slice * slice, 1.0 - (depth_slice - 1) * slice);
-    const auto extent = DepthExtent(view_matrix);
+    const auto extent = DepthExtent();
     if (!extent) return;
     constexpr double kMarginM = 0.05;
     const double near_m = std::max(kNearM, extent->first - kMarginM);
@@ -1194,7 +1193,7 @@ struct OsMesaRenderer::Impl {
       DrawTrail(scene);
       DrawShadow();
       glEnable(GL_DEPTH_TEST);
-      UseDepthSlice(view, size, view_matrix);
+      UseDepthSlice(view, size);
       glEnable(GL_CULL_FACE);
       DrawRobot();
       glDisable(GL_CULL_FACE);
