@@ -29,7 +29,7 @@ struct App {
   ModelLibrary* models = nullptr;
   RenderWorker* render = nullptr;
   Router router;
-  std::filesystem::path static_root;  ///< empty: no dashboard files
+  std::filesystem::path static_root;  ///< canonical when it exists; empty: no dashboard files
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   std::atomic<bool> stopping{false};  ///< set at shutdown: new requests get 503
 };

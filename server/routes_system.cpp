@@ -77,9 +77,15 @@ Reply ServeStatic(const App& app, const Request& req, std::string_view path) {
                  ec ? ec.message() : "not a regular file");
     throw not_found();
   }
-  const auto root = std::filesystem::canonical(app.static_root, ec);
-  const auto [end, _] = std::mismatch(root.begin(), root.end(), canonical.begin());
-  if (ec || end != root.end()) throw not_found();  // a symlink pointing out of the root
+  // app.static_root is canonical (server.cpp): the file must lie under it, not be reached
+  // through a symlink pointing out of it.
+  const auto [end, _] = std::mismatch(app.static_root.begin(), app.static_root.end(),
+                                      canonical.begin(), canonical.end());
+  if (end != app.static_root.end()) {
+    spdlog::info("event=static_not_found file=\"{}\" reason=\"outside the static root {}\"",
+                 canonical.string(), app.static_root.string());
+    throw not_found();
+  }
 
   http::file_body::value_type body;
   beast::error_code bec;

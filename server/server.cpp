@@ -82,6 +82,10 @@ int RunServer(const ServerConfig& config) {
   app.config = config;
   if (!config.tokens_file.empty()) app.auth = Auth::FromFile(config.tokens_file);
   app.static_root = FindStaticRoot(config);
+  if (std::error_code ec; !app.static_root.empty()) {
+    // Once, not per request: ServeStatic checks each file against it.
+    if (auto root = std::filesystem::canonical(app.static_root, ec); !ec) app.static_root = root;
+  }
 
   Store store(config.data_dir);
   ModelLibrary models(store, app.auth);
