@@ -65,7 +65,10 @@ Reply ServeStatic(const App& app, const Request& req, std::string_view path) {
   std::string rel = decoded->substr(1);
   if (rel.empty() || rel.back() == '/') rel += "index.html";
   if (rel.find('\\') != std::string::npos) throw not_found();
-  for (auto part : SplitPath("/" + rel)) {
+  // SplitPath's views point into its argument: a named string, not a temporary of the range-for
+  // (that one would be gone before the loop body reads the views).
+  const std::string slashed = "/" + rel;
+  for (auto part : SplitPath(slashed)) {
     if (part.empty() || part.front() == '.') throw not_found();  // "..", ".", hidden files, "//"
   }
   const std::filesystem::path file = app.static_root / rel;

@@ -3,9 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
 
+#include "server/app.hpp"
 #include "server/auth.hpp"
 #include "server/http_session.hpp"
 #include "server/router.hpp"
@@ -93,6 +98,41 @@ TEST(RouterTest, MatchesCapturesAndReports404And405) {
       EXPECT_EQ(e.status(), http::status::not_found) << path;
     }
   }
+}
+
+// Every dashboard file, asked for from several threads at once (as a browser loading the page
+// does), is found. (The path check once read views into a temporary already freed, and a file
+// now and then got a 404 in the full suite; in a release build the freed bytes stay the same
+// call after call, so this passes with that bug too: the sanitizer build is what sees it.)
+TEST(ServeStaticTest, FindsEveryDashboardFileFromManyThreadsAtOnce) {
+  App app;
+  app.static_root = std::filesystem::canonical(HEXAPOD_SOURCE_DIR "/static");
+  std::vector<std::string> paths;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(app.static_root)) {
+    const std::string rel = std::filesystem::relative(entry.path(), app.static_root).string();
+    if (entry.is_regular_file() && rel.front() != '.') paths.push_back("/" + rel);
+  }
+  ASSERT_GT(paths.size(), 10u);
+  std::atomic<int> missing = 0;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&] {
+      Request req;
+      req.version(11);
+      for (int round = 0; round < 50; ++round) {
+        for (const std::string& path : paths) {
+          try {
+            const Reply reply = ServeStatic(app, req, path);
+            if (!std::holds_alternative<FileResponse>(reply)) ++missing;
+          } catch (const std::exception&) {
+            ++missing;
+          }
+        }
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(missing, 0) << "of " << 4 * 50 * paths.size() << " requests";
 }
 
 TEST(HttpUtilTest, PercentDecodeAndQuery) {
