@@ -271,6 +271,7 @@ TEST_F(OsMesaRendererTest, AFrameShowsTheSameWhateverWasDrawnBefore) {
   Scenario boxes;
   boxes.terrain.kind = TerrainKind::kBoxes;
   const Scene others[] = {StandingScene(boxes), StandingScene()};
+  const FrameSize size{320, 240};
   const auto rgb = [](const ImageView& image) {
     std::vector<Rgb> out;
     for (int y = 0; y < image.height; ++y) {
@@ -282,7 +283,7 @@ TEST_F(OsMesaRendererTest, AFrameShowsTheSameWhateverWasDrawnBefore) {
     return out;
   };
   // "" if the same, else how many pixels differ and the first of them.
-  const auto differences = [](const std::vector<Rgb>& got, const std::vector<Rgb>& want) {
+  const auto differences = [&](const std::vector<Rgb>& got, const std::vector<Rgb>& want) {
     std::size_t count = 0, first = 0;
     for (std::size_t i = got.size(); i-- > 0;) {
       if (got[i].r != want[i].r || got[i].g != want[i].g || got[i].b != want[i].b) {
@@ -291,11 +292,11 @@ TEST_F(OsMesaRendererTest, AFrameShowsTheSameWhateverWasDrawnBefore) {
       }
     }
     if (count == 0) return std::string();
-    return std::to_string(count) + " pixels differ, the first at (" + std::to_string(first % 320) +
-           ", " + std::to_string(first / 320) + "): " + HexOf(got[first]) + " instead of " +
-           HexOf(want[first]);
+    const auto width = static_cast<std::size_t>(size.width);
+    return std::to_string(count) + " pixels differ, the first at (" +
+           std::to_string(first % width) + ", " + std::to_string(first / width) +
+           "): " + HexOf(got[first]) + " instead of " + HexOf(want[first]);
   };
-  const FrameSize size{320, 240};
   const char* cameras[] = {"follow",
                            "follow:el=-2",
                            "orbit:az=30,el=60,dist=20",
