@@ -999,9 +999,10 @@ struct OsMesaRenderer::Impl {
   }
 
   // This frame's batches: the robot, its lit feet, its force arrows, its shadow and its ghost.
-  void BuildBatches(const Scene& scene, const CameraView& view, FrameSize size) {
-    ahead_of_eye = -ViewMatrix(view).row(2);
-    pixels_per_m_at_1m = 0.5 * size.height / std::tan(0.5 * view.fov_deg * kPi / 180.0);
+  void BuildBatches(const Scene& scene, const Eigen::Matrix4d& view_matrix,
+                    const Eigen::Matrix4d& projection, FrameSize size) {
+    ahead_of_eye = -view_matrix.row(2);
+    pixels_per_m_at_1m = 0.5 * size.height * projection(1, 1);  // 1 / tan(fov / 2)
     for (Batch* b : {&robot, &glowing_feet, &arrows, &shadow, &ghost}) b->Clear();
     const Plane plane = ShadowPlane(scene);
     AddSolid(robot, Level(scene.robot.body), scene.robot.body, kBodyColour);
@@ -1159,7 +1160,9 @@ struct OsMesaRenderer::Impl {
     Bind(size);
     ++frame_number;
     const CameraView view = ViewOf(camera, scene.robot.body.pose);
-    BuildBatches(scene, view, size);
+    const Eigen::Matrix4d projection = ProjectionMatrix(view, size);
+    const Eigen::Matrix4d view_matrix = ViewMatrix(view);
+    BuildBatches(scene, view_matrix, projection, size);
 
     glViewport(0, 0, size.width, size.height);
     glDepthRange(0.0, 1.0);
@@ -1169,10 +1172,8 @@ struct OsMesaRenderer::Impl {
     DrawSky(view, size);
 
     glMatrixMode(GL_PROJECTION);
-    const Eigen::Matrix4d projection = ProjectionMatrix(view, size);
     glLoadMatrixd(projection.data());
     glMatrixMode(GL_MODELVIEW);
-    const Eigen::Matrix4d view_matrix = ViewMatrix(view);
     glLoadMatrixd(view_matrix.data());
     SetLights();
     glEnable(GL_LIGHTING);
